@@ -138,6 +138,24 @@ def test_segments_do_not_pass_through_each_other(default_run):
     assert metrics["self_overlap_without_contact_max_m"] < 0.01
 
 
+def test_pooled_pair_objects_give_the_run_of_one_object_per_pair(default_run, monkeypatch):
+    """The pairs share pools of Exudyn objects (:mod:`hbexu.contact.pairs`), a pool object handed on only out
+    of contact: the run is the one with an object for every pair (within rounding), on less than half the
+    objects, and no pool ran short."""
+    import hbexu.contact.pairs
+
+    config = default_run.config.replace(solver={"end_time_s": 0.1})  # through the primary impact and the head strike
+    pooled = simulate_pedestrian_van(config)
+    monkeypatch.setattr(hbexu.contact.pairs, "POOL_MINIMUM", 10**6)
+    one_each = simulate_pedestrian_van(config)
+    assert one_each.metrics["contact_pair_objects"] == one_each.metrics["contact_pairs"]
+    assert pooled.metrics["contact_pair_objects"] < 0.5 * pooled.metrics["contact_pairs"]
+    assert pooled.metrics["contact_pool_shortfalls"] == 0 == default_run.metrics["contact_pool_shortfalls"]
+    assert pooled.metrics["contact_switchings"] == one_each.metrics["contact_switchings"]
+    for name in ("head_acceleration", "head_position_relative_to_van", "body_contact_force", "road_contact_force"):
+        np.testing.assert_allclose(pooled.channels[name].values, one_each.channels[name].values, rtol=1e-9, atol=1e-9)
+
+
 def test_halving_the_time_step_changes_peak_and_time_by_less_than_2_percent(default_run):
     finer = simulate_pedestrian_van(default_run.config.replace(solver={"time_step_s": 5e-5}))
     for key in ("head_acceleration_peak_cfc1000_g", "head_acceleration_peak_cfc1000_time_s"):

@@ -81,7 +81,9 @@ class NodeStates:
         if t == self._time:
             return
         self._time = t
-        q = np.asarray(self._mbs.systemData.GetODE2Coordinates())[self._columns] + self._reference
+        #: every ODE2 coordinate of the system (not only these nodes'), as Exudyn has them now
+        self.coordinates = np.asarray(self._mbs.systemData.GetODE2Coordinates())
+        q = self.coordinates[self._columns] + self._reference
         q_t = np.asarray(self._mbs.systemData.GetODE2Coordinates_t())[self._columns]
         self.positions_m = q[:, :3]
         self.velocities_m_s = q_t[:, :3]

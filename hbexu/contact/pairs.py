@@ -1,13 +1,23 @@
-"""Pair contacts in Exudyn, switched on by proximity.
+"""Pair contacts in Exudyn, switched on by proximity, on pools of reusable pair objects.
 
-Every sphere-triangle and sphere-sphere pairing that can ever touch is an Exudyn pair object
-(``ObjectContactSphereTriangle`` / ``ObjectContactSphereSphere``, one per layer of its
-:class:`~hbexu.contact.laws.ContactLaw`), created inactive. Exudyn skips inactive connectors entirely,
-so a pair costs only while it is switched on: :meth:`PairContacts.update`, called after the steps,
-switches on every pair whose surfaces are closer than a margin and off the others, every
-``period_s``. The margin covers the largest closing speed over that period (a pair switched on
-already penetrating would start without its impact speed; :attr:`PairContacts.late_activation_m`
-records the deepest such start, and runs check it).
+Every sphere-triangle and sphere-sphere pairing that can ever touch is a *pair* (one per layer of its
+:class:`~hbexu.contact.laws.ContactLaw`). :meth:`PairContacts.update`, called after the steps, switches on
+every pair whose surfaces are closer than a margin and off the others, every ``period_s``. The margin
+covers the largest closing speed over that period (a pair switched on already penetrating would start
+without its impact speed; :attr:`PairContacts.late_activation_m` records the deepest such start, and runs
+check it).
+
+A switched-on pair is an Exudyn pair object (``ObjectContactSphereTriangle`` /
+``ObjectContactSphereSphere``). Exudyn visits every object of a system at every step, switched on or not
+(about 9 ns each), so the pairs do not get an object each (1 800 for the pedestrian-van case, a quarter of
+its step time): the pairs of one segment with one surface body (or with one other segment) share a *pool*
+of objects, a few more than can be close at once (:func:`pool_size`). A pair switched on takes a free object
+of its pool: the object's own marker on the segment is moved to the sphere's centre and the pair's radius,
+triangle and law are set. An object is handed on only after its pair has moved away (out of contact), so the
+state its data node keeps (gap, sliding speed, impact speed) reads "not in contact" for the next pair as
+that pair's own would: the forces are the same as with an object per pair. A pool that runs short serves
+its nearest pairs first and counts the others (:attr:`PairContacts.pool_shortfalls`); a pair served late
+shows in the late activation.
 """
 
 from __future__ import annotations
@@ -59,6 +69,15 @@ def minimum_impact_speed_m_s(law: ContactLaw, mass_kg: float, reference_speed_m_
 #: a layer that starts deeper than this fraction of the sphere (or of both spheres) is left out: the
 #: sphere cannot represent such a penetration (counted in ``PairContacts.dropped_layers``)
 MAX_ONSET_FRACTION = 0.8
+#: pool objects (see pool_size): every pair of a small pool gets one; larger pools a share of their pairs
+POOL_MINIMUM = 8
+POOL_SHARE = 0.25
+
+
+def pool_size(pairs: int) -> int:
+    """Pair objects of a pool of ``pairs`` pairs: all of them up to :data:`POOL_MINIMUM`, then
+    :data:`POOL_SHARE` of the rest more (the pedestrian-van cases need at most 13 of 50 at once)."""
+    return min(pairs, POOL_MINIMUM + int(np.ceil(POOL_SHARE * max(pairs - POOL_MINIMUM, 0))))
 
 
 @dataclass(frozen=True)
@@ -126,8 +145,34 @@ class PairGroup:
     objects: NDArray[np.int64]
 
 
+@dataclass(frozen=True)
+class _Pair:
+    """One pairing as a pool object takes it on: the object's parameters (law, radius, triangle) and where
+    the object's markers on the segments sit (one for sphere-triangle, two for sphere-sphere pairs)."""
+
+    name: str
+    group: str
+    pool: tuple[Any, ...]
+    parameters: Mapping[str, Any]
+    marker_positions_m: tuple[tuple[float, float, float], ...]
+
+
+@dataclass
+class _Pool:
+    """The pair objects shared by the pairs of one segment with one surface body (or one other segment)."""
+
+    label: str
+    group: str
+    kind: str
+    bodies: tuple[Any, ...]
+    surface_marker: Any
+    pairs: list[int] = field(default_factory=list)
+    slots: list[int] = field(default_factory=list)
+    free: list[int] = field(default_factory=list)
+
+
 class PairContacts:
-    """The pair contact objects of one system and their proximity switching.
+    """The pair contacts of one system, their pools of Exudyn objects and their proximity switching.
 
     Parameters
     ----------
@@ -153,12 +198,6 @@ class PairContacts:
                  reference_speed_m_s: float = MINIMUM_IMPACT_SPEED_M_S) -> None:
         import exudyn as exu
 
-        self.reference_speed_m_s = float(reference_speed_m_s)
-        self._initial_data = dict(initial_data or {})
-        self._states: NodeStates | None = None
-        self._data_nodes: dict[str, Any] = {}
-        self._force = exu.OutputVariableType.Force
-        self.closing_speed_m_s = float(closing_speed_m_s)
         if not (margin_m > 0 and period_s > 0 and friction_regularisation_m_s > 0):
             raise HbexuInputError(f"pair contacts need margin, period and friction regularisation > 0, got "
                                   f"{margin_m}, {period_s}, {friction_regularisation_m_s}")
@@ -166,14 +205,21 @@ class PairContacts:
         self.margin_m = float(margin_m)
         self.period_s = float(period_s)
         self._regularisation = float(friction_regularisation_m_s)
+        self.closing_speed_m_s = float(closing_speed_m_s)
+        self.reference_speed_m_s = float(reference_speed_m_s)
+        self._initial_data = dict(initial_data or {})
+        self._force = exu.OutputVariableType.Force
+        self._states: NodeStates | None = None
         self._spheres: list[Sphere] = []
         self._sphere_ids: dict[int, int] = {}
         self._surfaces: list[TriangleSurface] = []
-        # sphere-triangle pairs: object, sphere, surface, triangle, layer radius
-        self._st: list[tuple[int, int, int, int, float]] = []
-        # sphere-sphere pairs: object, sphere a, sphere b, centre distance at which it touches
-        self._ss: list[tuple[int, int, int, float]] = []
-        self._groups: dict[str, list[int]] = {}
+        self._pools: dict[tuple[Any, ...], _Pool] = {}
+        # sphere-triangle pairs (sphere, surface, triangle, layer radius) and sphere-sphere pairs (sphere a,
+        # sphere b, centre distance at which they touch), with their _Pair and design frequency
+        self._st: list[tuple[int, int, int, float]] = []
+        self._ss: list[tuple[int, int, float]] = []
+        self._st_pairs: list[_Pair] = []
+        self._ss_pairs: list[_Pair] = []
         self._frequency: list[float] = []
         self._ss_frequency: list[float] = []
         self._next_update = 0.0
@@ -184,6 +230,8 @@ class PairContacts:
         self._closing: NDArray[np.float64] | None = None
         self.switchings = 0
         self.dropped_layers = 0
+        #: pairs that were due to be switched on but found their pool's objects all taken (served later)
+        self.pool_shortfalls = 0
 
     # building -------------------------------------------------------------------------------------------
     def _sphere_id(self, sphere: Sphere) -> int:
@@ -200,60 +248,51 @@ class PairContacts:
         self._surfaces.append(surface)
         return len(self._surfaces) - 1
 
-    def _data_node(self, name: str) -> Any:
-        from exudyn.itemInterface import NodeGenericData
+    def _body(self, sphere: Sphere) -> int:
+        return int(self._mbs.GetMarker(sphere.marker)["bodyNumber"])
 
-        # data: gap, tangential speed, impact speed, unused; a positive gap: not in contact at the start
-        start = [float(v) for v in self._initial_data.get(name, (1.0, 0.0, 0.0, 0.0))]
-        node = self._mbs.AddNode(NodeGenericData(name=f"{name}_data", initialCoordinates=start,
-                                                 numberOfDataCoordinates=4))
-        self._data_nodes[name] = node
-        return node
+    def _pool(self, label: str, group: str, kind: str, bodies: tuple[int, ...], surface_marker: Any = None
+              ) -> tuple[Any, ...]:
+        key = (kind, *bodies, None if surface_marker is None else int(surface_marker), group)
+        if key not in self._pools:
+            self._pools[key] = _Pool(f"{label}_{group}_pool{len(self._pools)}", group, kind, bodies, surface_marker)
+        return key
 
-    def data_state(self) -> dict[str, tuple[float, ...]]:
-        """The current state of every pair in contact (gap < 0), by pair name (see ``initial_data``)."""
-        import exudyn as exu
-
-        state = {}
-        for name, node in self._data_nodes.items():
-            values = tuple(float(v) for v in self._mbs.GetNodeOutput(node, exu.OutputVariableType.Coordinates))
-            if values[0] < 0:
-                state[name] = values
-        return state
+    def _law_parameters(self, law: ContactLaw, layer: Any, slowest: float) -> dict[str, Any]:
+        return {"contactStiffness": layer.stiffness, "contactStiffnessExponent": layer.exponent,
+                "restitutionCoefficient": law.restitution, "dynamicFriction": law.friction,
+                "minimumImpactVelocity": slowest}
 
     def add_sphere_surface(self, sphere: Sphere, surface: TriangleSurface, law: ContactLaw, group: str) -> None:
         """Pairs of one sphere with every triangle of a surface (one per triangle and layer)."""
         import exudyn as exu
-        from exudyn.itemInterface import ObjectContactSphereTriangle
 
         sphere_id, surface_id = self._sphere_id(sphere), self._surface_id(surface)
+        body = self._body(sphere)
+        pool = self._pool(sphere.segment, group, "triangle", (body,), surface.marker)
         slowest = minimum_impact_speed_m_s(law, sphere.mass_kg, self.reference_speed_m_s)
+        centre = tuple(float(c) for c in sphere.centre_local_m)
         for triangle_index, (points, edges) in enumerate(zip(surface.triangles_m, surface.include_edges)):
             for layer_index, layer in enumerate(law.layers):
-                radius = sphere.radius_m - layer.onset_m
                 if layer.onset_m > MAX_ONSET_FRACTION * sphere.radius_m:
                     self.dropped_layers += 1
                     continue
+                radius = sphere.radius_m - layer.onset_m
+                parameters = {"sphereRadius": radius, "trianglePoints": exu.Vector3DList([list(p) for p in points]),
+                              "includeEdges": int(edges), **self._law_parameters(law, layer, slowest)}
                 name = f"{sphere.segment}_s{sphere_id}_{surface.name}_t{triangle_index}_l{layer_index}"
-                index = self._mbs.AddObject(ObjectContactSphereTriangle(
-                    name=f"{name}_contact", markerNumbers=[sphere.marker, surface.marker],
-                    nodeNumber=self._data_node(name), sphereRadius=radius,
-                    trianglePoints=exu.Vector3DList([list(p) for p in points]), includeEdges=int(edges),
-                    dynamicFriction=law.friction, frictionProportionalZone=self._regularisation,
-                    contactStiffness=layer.stiffness, contactStiffnessExponent=layer.exponent,
-                    restitutionCoefficient=law.restitution, minimumImpactVelocity=slowest,
-                    impactModel=2, activeConnector=False))
-                self._st.append((int(index), sphere_id, surface_id, triangle_index, radius))
+                self._st.append((sphere_id, surface_id, triangle_index, radius))
+                self._st_pairs.append(_Pair(name, group, pool, parameters, (centre,)))
                 self._frequency.append(design_frequency_rad_s(law, sphere.mass_kg))
-                self._groups.setdefault(group, []).append(int(index))
 
     def add_sphere_pair(self, a: Sphere, b: Sphere, law: ContactLaw, group: str) -> None:
         """Pairs of two spheres of different segments (one per layer)."""
-        from exudyn.itemInterface import ObjectContactSphereSphere
-
         ia, ib = self._sphere_id(a), self._sphere_id(b)
-        slowest = minimum_impact_speed_m_s(law, a.mass_kg * b.mass_kg / (a.mass_kg + b.mass_kg),
-                                           self.reference_speed_m_s)
+        bodies = (self._body(a), self._body(b))
+        pool = self._pool(f"{a.segment}_{b.segment}", group, "sphere", bodies)
+        reduced_mass = a.mass_kg * b.mass_kg / (a.mass_kg + b.mass_kg)
+        slowest = minimum_impact_speed_m_s(law, reduced_mass, self.reference_speed_m_s)
+        centres = tuple(tuple(float(c) for c in s.centre_local_m) for s in (a, b))
         for layer_index, layer in enumerate(law.layers):
             # the layer starts when the spheres overlap by its onset: both give it up in proportion to size
             total = a.radius_m + b.radius_m
@@ -262,74 +301,132 @@ class PairContacts:
                 continue
             radii = [r * (1.0 - layer.onset_m / total) for r in (a.radius_m, b.radius_m)]
             name = f"{a.segment}_s{ia}_{b.segment}_s{ib}_l{layer_index}"
-            index = self._mbs.AddObject(ObjectContactSphereSphere(
-                name=f"{name}_contact", markerNumbers=[a.marker, b.marker], nodeNumber=self._data_node(name),
-                spheresRadii=radii, dynamicFriction=law.friction, frictionProportionalZone=self._regularisation,
-                contactStiffness=layer.stiffness, contactStiffnessExponent=layer.exponent,
-                restitutionCoefficient=law.restitution, minimumImpactVelocity=slowest,
-                impactModel=2, activeConnector=False))
-            self._ss.append((int(index), ia, ib, float(sum(radii))))
-            self._ss_frequency.append(design_frequency_rad_s(law, a.mass_kg * b.mass_kg / (a.mass_kg + b.mass_kg)))
-            self._groups.setdefault(group, []).append(int(index))
+            self._ss.append((ia, ib, float(sum(radii))))
+            self._ss_pairs.append(_Pair(name, group, pool, {"spheresRadii": radii,
+                                                            **self._law_parameters(law, layer, slowest)}, centres))
+            self._ss_frequency.append(design_frequency_rad_s(law, reduced_mass))
 
     def finish(self) -> None:
-        """Freeze the pair tables (after the last pair is added)."""
-        st = np.array(self._st, dtype=float).reshape(-1, 5)
-        ss = np.array(self._ss, dtype=float).reshape(-1, 4)
-        self._st_object = st[:, 0].astype(np.int64)
-        self._st_sphere = st[:, 1].astype(np.int64)
-        self._st_surface = st[:, 2].astype(np.int64)
-        self._st_triangle = st[:, 3].astype(np.int64)
-        self._st_radius = st[:, 4]
-        self._ss_object = ss[:, 0].astype(np.int64)
-        self._ss_a = ss[:, 1].astype(np.int64)
-        self._ss_b = ss[:, 2].astype(np.int64)
-        self._ss_touch = ss[:, 3]
-        self._objects = np.concatenate([self._st_object, self._ss_object])
+        """Freeze the pair tables and add the pools' Exudyn objects (after the last pair is added)."""
+        st = np.array(self._st, dtype=float).reshape(-1, 4)
+        ss = np.array(self._ss, dtype=float).reshape(-1, 3)
+        self._st_sphere, self._st_surface = st[:, 0].astype(np.int64), st[:, 1].astype(np.int64)
+        self._st_triangle, self._st_radius = st[:, 2].astype(np.int64), st[:, 3]
+        self._ss_a, self._ss_b, self._ss_touch = ss[:, 0].astype(np.int64), ss[:, 1].astype(np.int64), ss[:, 2]
+        self._pairs = self._st_pairs + self._ss_pairs
         self._design_frequency = np.array(self._frequency + self._ss_frequency, dtype=float)
-        self._active = np.zeros(len(self._objects), dtype=bool)
+        self._active = np.zeros(len(self._pairs), dtype=bool)
+        self._initial = np.array([pair.name in self._initial_data for pair in self._pairs], dtype=bool)
         self._local = np.array([s.centre_local_m for s in self._spheres]).reshape(-1, 3)
-        self._largest_radius = max((s.radius_m for s in self._spheres), default=0.0)
-        self._sphere_nodes = [s.node for s in self._spheres]
-        self._nodes = list(dict.fromkeys(self._sphere_nodes))
-        self._sphere_rows = np.array([self._nodes.index(n) for n in self._sphere_nodes], dtype=np.int64)
-        # per triangle of every surface: corner points, unit normal, centroid and circumscribing radius
-        self._tri_surface = np.concatenate([np.full(len(s.triangles_m), i) for i, s in enumerate(self._surfaces)]) \
-            if self._surfaces else np.zeros(0, dtype=np.int64)
+        self._nodes = list(dict.fromkeys(s.node for s in self._spheres))
+        self._sphere_rows = np.array([self._nodes.index(s.node) for s in self._spheres], dtype=np.int64)
+        self._finish_triangles()
+        self._add_pool_objects()
+        names = list(dict.fromkeys(pool.group for pool in self._pools.values()))
+        self._group_of = np.array([names.index(pair.group) for pair in self._pairs], dtype=np.int64)
+        #: the pool objects of each group (the pairs of a group switched on are some of them)
+        self.groups = {name: PairGroup(name, np.array([self._slot_object[slot] for pool in self._pools.values()
+                                                       if pool.group == name for slot in pool.slots], dtype=np.int64))
+                       for name in names}
+        self._group_active: dict[str, list[int]] = {name: [] for name in names}
+
+    def _finish_triangles(self) -> None:
+        """Per body that carries surfaces: its triangles' planes and in-plane outward edge normals (for the
+        gaps), and each sphere-triangle pair's place in that body's sphere-by-triangle table."""
         offsets = np.cumsum([0] + [len(s.triangles_m) for s in self._surfaces])
-        tri_global = offsets[self._st_surface] + self._st_triangle if len(self._st_object) else \
-            np.zeros(0, dtype=np.int64)
-        # the layers of one sphere and one triangle share their distance: compute it once per such couple
-        couples, self._st_couple = np.unique(np.column_stack([self._st_sphere, tri_global]), axis=0,
-                                             return_inverse=True) if len(self._st_object) else \
-            (np.zeros((0, 2), dtype=np.int64), np.zeros(0, dtype=np.int64))
-        self._st_couple = np.asarray(self._st_couple).reshape(-1)
-        self._couple_sphere, self._couple_triangle = couples[:, 0], couples[:, 1]
-        # each surface's triangles in its own frame: corners, unit normal and in-plane outward edge normals
-        local = np.concatenate([surface.triangles_m for surface in self._surfaces]) if self._surfaces else \
-            np.zeros((0, 3, 3))
-        self._tri_start, self._tri_normal, self._tri_outward = _triangle_frames(local)
-        # couples grouped by the body their triangles are fixed to (one pose per body and switching)
-        surface_node = [surface.node for surface in self._surfaces]
-        bodies = list(dict.fromkeys(surface_node))
-        couple_body = np.array([bodies.index(surface_node[i]) for i in self._tri_surface[self._couple_triangle]],
-                               dtype=np.int64)
-        self._body_couples = [(node, np.flatnonzero(couple_body == i)) for i, node in enumerate(bodies)]
-        position = {int(index): i for i, index in enumerate(self._objects)}
-        self.groups = {name: PairGroup(name, np.array(objects, dtype=np.int64)) for name, objects in self._groups.items()}
-        self._group_positions = {name: np.array([position[i] for i in objects], dtype=np.int64)
-                                 for name, objects in self._groups.items()}
-        self._group_active: dict[str, list[int]] = {name: [] for name in self._groups}
+        self._st_triangle_global = offsets[self._st_surface] + self._st_triangle
+        self._bodies = []
+        flat = np.zeros(len(self._st_sphere), dtype=np.int64)
+        start = 0
+        spheres = len(self._spheres)
+        for node in dict.fromkeys(surface.node for surface in self._surfaces):
+            members = [i for i, surface in enumerate(self._surfaces) if surface.node is node]
+            corners, normal, outward = _triangle_frames(np.concatenate([self._surfaces[i].triangles_m
+                                                                         for i in members]))
+            first = {i: sum(len(self._surfaces[j].triangles_m) for j in members[:k]) for k, i in enumerate(members)}
+            on_body = np.isin(self._st_surface, members)
+            local = np.array([first[i] for i in self._st_surface[on_body]], dtype=np.int64) + self._st_triangle[on_body]
+            flat[on_body] = start + self._st_sphere[on_body] * len(normal) + local
+            start += spheres * len(normal)
+            # edge normals ordered edge by edge (all first edges, then all second, all third): the farthest
+            # edge is then the larger of three column blocks (numpy reduces a short last axis slowly)
+            self._bodies.append((node, normal.T.copy(), np.einsum("ij,ij->i", normal, corners[:, 0]),
+                                 outward.transpose(1, 0, 2).reshape(-1, 3).T.copy(),
+                                 np.einsum("ijk,ijk->ji", outward, corners).ravel()))
+        self._st_flat = flat
+
+    def _add_pool_objects(self) -> None:
+        """The Exudyn objects of every pool, switched off; the pairs with an initial state each get theirs
+        at once (its data node starts from that state)."""
+        for index, pair in enumerate(self._pairs):
+            self._pools[pair.pool].pairs.append(index)
+        self._pair_slot = np.full(len(self._pairs), -1, dtype=np.int64)
+        objects, markers, self._slot_data = [], [], []
+        for pool in self._pools.values():
+            starting = [i for i in pool.pairs if self._initial[i]]
+            for slot in range(max(pool_size(len(pool.pairs)), len(starting))):
+                # a free object starts with its pool's first pair's parameters (unused until assigned)
+                pair = starting[slot] if slot < len(starting) else pool.pairs[0]
+                state = self._initial_data[self._pairs[pair].name] if slot < len(starting) else None
+                item, item_markers, node = self._add_pool_object(pool, f"{pool.label}_{slot}", self._pairs[pair], state)
+                pool.slots.append(len(objects))
+                if state is None:
+                    pool.free.append(len(objects))
+                else:
+                    self._pair_slot[pair] = len(objects)
+                objects.append(item)
+                markers.append(item_markers)
+                self._slot_data.append(node)
+        self._slot_object = np.array(objects, dtype=np.int64)
+        self._slot_markers = markers
+
+    def _add_pool_object(self, pool: _Pool, label: str, pair: _Pair, state: Sequence[float] | None
+                         ) -> tuple[int, tuple[Any, ...], Any]:
+        """One pool object with its own markers on the segments and its data node (``state``, or a positive
+        gap: not in contact); returns (object, markers, data node)."""
+        from exudyn.itemInterface import (MarkerBodyRigid, NodeGenericData, ObjectContactSphereSphere,
+                                          ObjectContactSphereTriangle)
+
+        markers = [self._mbs.AddMarker(MarkerBodyRigid(name=f"{label}_marker{i}", bodyNumber=body,
+                                                       localPosition=list(position)))
+                   for i, (body, position) in enumerate(zip(pool.bodies, pair.marker_positions_m))]
+        node = self._mbs.AddNode(NodeGenericData(name=f"{label}_data", numberOfDataCoordinates=4,
+                                                 initialCoordinates=[float(v) for v in state or (1.0, 0.0, 0.0, 0.0)]))
+        if pool.kind == "triangle":
+            item, marker_numbers = ObjectContactSphereTriangle, markers + [pool.surface_marker]
+        else:
+            item, marker_numbers = ObjectContactSphereSphere, markers
+        index = self._mbs.AddObject(item(name=f"{label}_contact", markerNumbers=marker_numbers, nodeNumber=node,
+                                         frictionProportionalZone=self._regularisation, impactModel=2,
+                                         activeConnector=False, **pair.parameters))
+        return int(index), tuple(markers), node
 
     @property
     def count(self) -> int:
-        """Number of pair objects."""
-        return len(self._objects)
+        """Number of pairs."""
+        return len(self._pairs)
+
+    @property
+    def object_count(self) -> int:
+        """Number of Exudyn pair objects (the pools')."""
+        return len(self._slot_object)
 
     @property
     def active_count(self) -> int:
-        """Pair objects switched on now."""
+        """Pairs switched on now."""
         return int(self._active.sum())
+
+    def data_state(self) -> dict[str, tuple[float, ...]]:
+        """The current state of every pair in contact (gap < 0), by pair name (see ``initial_data``)."""
+        import exudyn as exu
+
+        state = {}
+        for pair in np.flatnonzero(self._active):
+            node = self._slot_data[self._pair_slot[pair]]
+            values = tuple(float(v) for v in self._mbs.GetNodeOutput(node, exu.OutputVariableType.Coordinates))
+            if values[0] < 0:
+                state[self._pairs[pair].name] = values
+        return state
 
     # switching ------------------------------------------------------------------------------------------
     @property
@@ -351,7 +448,8 @@ class PairContacts:
         states = self.states
         states.read()
         rows = self._sphere_rows
-        return states.positions_m[rows] + np.einsum("nij,nj->ni", states.rotations[rows], self._local)
+        return np.take(states.positions_m, rows, axis=0) + \
+            np.einsum("nij,nj->ni", np.take(states.rotations, rows, axis=0), self._local)
 
     def _triangles_global(self) -> NDArray[np.float64]:
         parts = []
@@ -365,31 +463,31 @@ class PairContacts:
 
     def gaps_m(self) -> NDArray[np.float64]:
         """Every pair's surface gap now, m: a lower bound for sphere-triangle pairs (the distance to the
-        triangle's plane combined with that outside its farthest edge), exact for sphere pairs."""
+        triangle's plane combined with that outside its farthest edge), exact for sphere pairs.
+
+        Per body that carries triangles, the bound of every sphere to every triangle is two small matrix
+        products (sphere centres in the body frame against the planes and against the edge normals)."""
         centres = self.sphere_centres_m()
-        gaps = []
-        if len(self._st_object):
-            points = centres[self._couple_sphere]
-            distance = np.empty(len(points))
-            for node, couples in self._body_couples:
-                local = points[couples]
-                if node is not None:  # the points in the frame of the body the triangles are fixed to
-                    position, rotation = self._state_pose(node)
-                    local = (local - position) @ rotation
-                which = self._couple_triangle[couples]
-                offset = local[:, None, :] - self._tri_start[which]
-                plane = np.einsum("ij,ij->i", offset[:, 0], self._tri_normal[which])
-                outside = np.maximum(np.einsum("ijk,ijk->ij", offset, self._tri_outward[which]).max(axis=1), 0.0)
-                distance[couples] = np.sqrt(plane * plane + outside * outside)
-            gaps.append(distance[self._st_couple] - self._st_radius)
-        if len(self._ss_object):
-            difference = centres[:, None, :] - centres[None, :, :]
-            distance = np.sqrt(np.einsum("ijk,ijk->ij", difference, difference))
-            gaps.append(distance[self._ss_a, self._ss_b] - self._ss_touch)
-        return np.concatenate(gaps) if gaps else np.zeros(0)
+        tables = []
+        for node, normals, plane_offsets, outward, edge_offsets in self._bodies:
+            points = centres
+            if node is not None:  # the centres in the frame of the body the triangles are fixed to
+                position, rotation = self._state_pose(node)
+                points = (centres - position) @ rotation
+            plane = points @ normals - plane_offsets
+            edges = points @ outward - edge_offsets
+            count = len(plane_offsets)
+            outside = np.maximum(np.maximum(edges[:, :count], edges[:, count:2 * count]), edges[:, 2 * count:])
+            np.maximum(outside, 0.0, out=outside)
+            tables.append(np.sqrt(plane * plane + outside * outside).ravel())
+        st = np.concatenate(tables)[self._st_flat] - self._st_radius if tables else np.zeros(0)
+        difference = np.take(centres, self._ss_a, axis=0) - np.take(centres, self._ss_b, axis=0)
+        ss = np.sqrt(np.einsum("ij,ij->i", difference, difference)) - self._ss_touch
+        return np.concatenate([st, ss])
 
     def update(self, t: float, force: bool = False) -> None:
-        """Switch pairs on and off by proximity (always when ``force``).
+        """Switch pairs on and off by proximity (always when ``force``; the initial switching also switches
+        on the pairs with an initial state, in contact).
 
         The next switching comes after ``period_s``, or later while every pair that is off is so far away
         that it cannot close its gap at ``closing_speed_m_s`` before then (at most 10 periods).
@@ -401,45 +499,72 @@ class PairContacts:
             self._closing = (self._gaps - gaps) / (t - self._gaps_time)
         self._gaps, self._gaps_time = gaps, t
         wanted = gaps < self.margin_m
+        if force:
+            wanted |= self._initial
         idle = gaps[~wanted]
         quiet = float(idle.min()) / self.closing_speed_m_s if len(idle) else np.inf
         self._next_update = t + float(np.clip(0.5 * quiet, self.period_s, 10 * self.period_s))
-        switched_on = wanted & ~self._active
-        if np.any(switched_on) and not force:  # a forced (initial) switching finds the resting contacts
-            self.late_activation_m = max(self.late_activation_m, self._deepest_m(np.flatnonzero(switched_on)))
-        changed = np.flatnonzero(wanted != self._active)
-        for index in changed:
-            self._mbs.SetObjectParameter(int(self._objects[index]), "activeConnector", bool(wanted[index]))
-        self.switchings += len(changed)
-        self._active = wanted
-        if len(changed) or force:
-            self._group_active = {name: self._objects[positions[wanted[positions]]].tolist()
-                                  for name, positions in self._group_positions.items()}
+        off = np.flatnonzero(self._active & ~wanted)
+        for pair in off:
+            self._switch_off(int(pair))
+        due = np.flatnonzero(wanted & ~self._active)
+        due = due[np.argsort(gaps[due], kind="stable")]  # the nearest first, should a pool run short
+        served = np.array([pair for pair in due if self._switch_on(int(pair))], dtype=np.int64)
+        self.pool_shortfalls += len(due) - len(served)
+        if len(served) and not force:  # a forced (initial) switching finds the resting contacts
+            self.late_activation_m = max(self.late_activation_m, self._deepest_m(served))
+        self.switchings += len(off) + len(served)
+        if len(off) or len(served) or force:
+            active = np.flatnonzero(self._active)
+            objects = self._slot_object[self._pair_slot[active]]
+            self._group_active = {name: objects[self._group_of[active] == index].tolist()
+                                  for index, name in enumerate(self._group_active)}
+
+    def _switch_on(self, pair: int) -> bool:
+        """Switch a pair on, on its own object or a free one of its pool (False: the pool has none free)."""
+        slot = int(self._pair_slot[pair])
+        if slot < 0:
+            free = self._pools[self._pairs[pair].pool].free
+            if not free:
+                return False
+            slot = free.pop()
+            self._assign(slot, pair)
+        self._mbs.SetObjectParameter(int(self._slot_object[slot]), "activeConnector", True)
+        self._active[pair] = True
+        return True
+
+    def _assign(self, slot: int, pair: int) -> None:
+        """Give a free pool object to a pair: its markers to the sphere centres, the pair's parameters."""
+        spec = self._pairs[pair]
+        for marker, position in zip(self._slot_markers[slot], spec.marker_positions_m):
+            self._mbs.SetMarkerParameter(marker, "localPosition", list(position))
+        item = int(self._slot_object[slot])
+        for name, value in spec.parameters.items():
+            self._mbs.SetObjectParameter(item, name, value)
+        self._pair_slot[pair] = slot
+
+    def _switch_off(self, pair: int) -> None:
+        """Switch a pair off and free its object (it is out of contact: its gap is above the margin)."""
+        slot = int(self._pair_slot[pair])
+        self._mbs.SetObjectParameter(int(self._slot_object[slot]), "activeConnector", False)
+        self._pools[self._pairs[pair].pool].free.append(slot)
+        self._pair_slot[pair] = -1
+        self._active[pair] = False
 
     def _deepest_m(self, pairs: NDArray[np.int64]) -> float:
         """The deepest exact penetration among some pairs (indices into the pair table), m (0 if none)."""
         centres = self.sphere_centres_m()
         depth = [0.0]
-        st = pairs[pairs < len(self._st_object)]
+        st = pairs[pairs < len(self._st_sphere)]
         if len(st):
-            couples = self._st_couple[st]
-            triangles = self._triangles_global()[self._couple_triangle[couples]]
-            distance = _point_triangle_distance(centres[self._couple_sphere[couples]], triangles)
+            triangles = self._triangles_global()[self._st_triangle_global[st]]
+            distance = _point_triangle_distance(centres[self._st_sphere[st]], triangles)
             depth.append(float(np.max(self._st_radius[st] - distance)))
-        ss = pairs[pairs >= len(self._st_object)] - len(self._st_object)
+        ss = pairs[pairs >= len(self._st_sphere)] - len(self._st_sphere)
         if len(ss):
             distance = np.linalg.norm(centres[self._ss_a[ss]] - centres[self._ss_b[ss]], axis=1)
             depth.append(float(np.max(self._ss_touch[ss] - distance)))
         return max(depth)
-
-    def approach_speed_m_s(self, group: str) -> float:
-        """The fastest any switched-on pair of a group closed its gap between the last two switchings, m/s
-        (0 when none closes, or before there were two switchings)."""
-        positions = self._group_positions.get(group)
-        if self._closing is None or positions is None or not len(positions):
-            return 0.0
-        active = positions[self._active[positions]]
-        return float(max(self._closing[active].max(initial=0.0), 0.0))
 
     def striking_frequency_rad_s(self, speed_m_s: float, within_s: float = np.inf) -> float:
         """The highest design frequency (:func:`design_frequency_rad_s`) of the switched-on pairs that closed

@@ -151,7 +151,8 @@ def physical_checks(system: Any, channels: Mapping[str, Channel],
     recorder, settled = system.recorder, system.settled
     results: dict[str, Any] = {
         "settling_time_s": settled.settling_time_s, "hold_release_time_s": system.release_time_s,
-        "contact_pairs": recorder.pairs.count, "contact_switchings": recorder.pairs.switchings,
+        "contact_pairs": recorder.pairs.count, "contact_pair_objects": recorder.pairs.object_count,
+        "contact_switchings": recorder.pairs.switchings, "contact_pool_shortfalls": recorder.pairs.pool_shortfalls,
         "contact_late_activation_m": recorder.pairs.late_activation_m,
     }
     reasons = []

@@ -7,6 +7,7 @@ runs about a thousand times per simulated second, not after every step.
 
 from __future__ import annotations
 
+import math
 import time
 from typing import Any, Callable, Mapping
 
@@ -100,7 +101,7 @@ class StepRecorder:
         :data:`MAX_STEP_DIVISOR`. Pairs that merely approach inside the switching margin are not refined: the
         step is fine for their free motion."""
         frequency = self.pairs.striking_frequency_rad_s(STRIKE_SPEED_M_S, STRIKE_LEAD_PERIODS * self.period_s)
-        divisor = int(np.clip(np.ceil(frequency * self._time_step_s * STEPS_PER_STRIKE_RADIAN), 1, MAX_STEP_DIVISOR))
+        divisor = min(max(math.ceil(frequency * self._time_step_s * STEPS_PER_STRIKE_RADIAN), 1), MAX_STEP_DIVISOR)
         if divisor > 1:
             self.refined_time_s += self.period_s
         return divisor
@@ -112,11 +113,13 @@ class StepRecorder:
         rows = self._rows if self._rows is not None else \
             np.array([states.index(node) for node in self._nodes.values()])
         self._rows = rows
-        velocity, omega = states.velocities_m_s[rows], states.angular_velocities_local_rad_s[rows]
-        height = states.positions_m[rows, 2]
-        kinetic = 0.5 * float(np.sum(self._mass * np.einsum("ij,ij->i", velocity, velocity)) +
-                              np.einsum("ni,nij,nj->", omega, self._inertia, omega))
-        return kinetic, float(self._g * np.sum(self._mass * height)), float(np.linalg.norm(velocity, axis=1).max())
+        velocity = np.take(states.velocities_m_s, rows, axis=0)
+        omega = np.take(states.angular_velocities_local_rad_s, rows, axis=0)
+        speed2 = np.einsum("ij,ij->i", velocity, velocity)
+        spin = float(np.einsum("ij,ij->", omega, np.einsum("nij,nj->ni", self._inertia, omega)))
+        kinetic = 0.5 * (float(self._mass @ speed2) + spin)
+        potential = self._g * float(self._mass @ np.take(states.positions_m[:, 2], rows))
+        return kinetic, potential, math.sqrt(float(speed2.max()))
 
     def sample(self, mbs: Any, t: float) -> None:
         """Record the contact forces and energies now (the first call sets the initial energy)."""
@@ -134,8 +137,9 @@ class StepRecorder:
         self.max_segment_speed_m_s.append(fastest)
 
     def __call__(self, mbs: Any, t: float) -> bool:
-        coordinates = mbs.systemData.GetODE2Coordinates()
-        if not np.all(np.isfinite(coordinates)):
+        states = self.pairs.states
+        states.read()
+        if not np.isfinite(states.coordinates).all():
             import exudyn as exu
 
             bad = [name for name, node in self._nodes.items() if not np.all(np.isfinite(
