@@ -501,9 +501,10 @@ class PairContacts:
         wanted = gaps < self.margin_m
         if force:
             wanted |= self._initial
-        idle = gaps[~wanted]
-        quiet = float(idle.min()) / self.closing_speed_m_s if len(idle) else np.inf
-        self._next_update = t + float(np.clip(0.5 * quiet, self.period_s, 10 * self.period_s))
+        quiet = float(np.min(gaps, where=~wanted, initial=np.inf)) / self.closing_speed_m_s
+        self._next_update = t + min(max(0.5 * quiet, self.period_s), 10 * self.period_s)
+        if not force and np.array_equal(wanted, self._active):
+            return
         off = np.flatnonzero(self._active & ~wanted)
         for pair in off:
             self._switch_off(int(pair))
@@ -511,8 +512,11 @@ class PairContacts:
         due = due[np.argsort(gaps[due], kind="stable")]  # the nearest first, should a pool run short
         served = np.array([pair for pair in due if self._switch_on(int(pair))], dtype=np.int64)
         self.pool_shortfalls += len(due) - len(served)
-        if len(served) and not force:  # a forced (initial) switching finds the resting contacts
-            self.late_activation_m = max(self.late_activation_m, self._deepest_m(served))
+        # a pair switched on already penetrating started late (its lower-bound gap is below zero then); a forced
+        # (initial) switching finds the resting contacts
+        late = served[gaps[served] < 0.0]
+        if len(late) and not force:
+            self.late_activation_m = max(self.late_activation_m, self._deepest_m(late))
         self.switchings += len(off) + len(served)
         if len(off) or len(served) or force:
             active = np.flatnonzero(self._active)
