@@ -74,33 +74,6 @@ def _model(args: argparse.Namespace) -> int:
     return 0
 
 
-def _bench(args: argparse.Namespace) -> int:
-    from hbexu.bench import free_fall_benchmark, impact_benchmark
-    from hbexu.simulation import SolverSettings
-
-    if args.case == "impact":
-        from hbexu.scenarios.pedestrian_van import ImpactConfig
-
-        config = ImpactConfig().replace(solver={"end_time_s": args.end_time, "time_step_s": args.time_step})
-        r = impact_benchmark(config, args.repeats)
-        print(f"pedestrian-van validation case, {config.solver.end_time_s} s, h = {config.solver.time_step_s} s, "
-              f"{config.solver.solver}; best of {args.repeats}")
-        print(f"  solve {r['solve_s']:.3f} s ({r['steps_per_second']:.0f} steps/s, {r['real_time_factor']:.2f} x real time); "
-              f"build {r['build_s']:.3f} s; post-processing {r['postprocess_s']:.3f} s")
-        print("  where the solve goes (Exudyn timers): " + ", ".join(
-            f"{name} {value:.3f} s" for name, value in r["exudyn_timers_s"].items()))
-        return 0
-
-    settings = SolverSettings(end_time_s=args.end_time, time_step_s=args.time_step)
-    print(f"free fall of the standing model, {settings.end_time_s} s, h = {settings.time_step_s} s, "
-          f"generalized-alpha, limits active; best of {args.repeats}")
-    for mode in ("symbolic", "python"):
-        r = free_fall_benchmark(mode, settings, args.repeats)
-        print(f"  limit user functions {mode:<9}: wall {r['wall_time_s']:.3f} s, {r['steps_per_second']:.0f} steps/s, "
-              f"{r['real_time_factor']:.2f} x real time")
-    return 0
-
-
 def _impact_config(args: argparse.Namespace):
     """Defaults, then the TOML file, then the command-line options."""
     from hbexu.scenarios.pedestrian_van import ImpactConfig
@@ -283,15 +256,9 @@ def parser() -> argparse.ArgumentParser:
     add_allow_failed_option(compare)
     compare.set_defaults(run=_compare)
 
-    bench = commands.add_parser("bench", help="benchmarks (wall time, steps per second)",
-                                description="Time a simulation and print wall time, steps per second and how many "
-                                            "times real time it runs (simulated time / wall time); writes no file.")
-    bench.add_argument("case", choices=["model", "impact"],
-                       help="model: free fall with joint limits; impact: the pedestrian-van validation case")
-    bench.add_argument("--end-time", type=finite_float, default=0.3, help="simulated time, s (0.3)")
-    bench.add_argument("--time-step", type=finite_float, default=1e-4, help="time step, s (1e-4)")
-    bench.add_argument("--repeats", type=positive_int, default=3, help="runs per case; the best is printed (3)")
-    bench.set_defaults(run=_bench)
+    from hbexu.bench.command import add_bench_command
+
+    add_bench_command(commands)
 
     from hbexu.render.command import add_render_command
 

@@ -81,11 +81,13 @@ class SolverSettings:
 
 @dataclass(frozen=True)
 class RunInfo:
-    """What a solver run took: wall time, s; steps; simulated time reached, s."""
+    """What a solver run took: wall time, s; steps taken; simulated time reached, s; and of the wall time,
+    what the Python functions between the step chunks took, s (``between`` and ``step_divisor``)."""
 
     wall_time_s: float
     steps: int
     end_time_s: float
+    between_time_s: float = 0.0
 
     @property
     def steps_per_second(self) -> float:
@@ -152,11 +154,12 @@ def run(mbs: Any, settings: SolverSettings, simulation_settings: Any | None = No
     start = time.perf_counter()
     stopped = False
     try:
+        between_time = 0.0
         if between is None:
             success = mbs.SolveDynamic(simulation, solverType=exudyn_solver_type(settings))
         else:
-            success, stopped, steps = _run_in_chunks(mbs, settings, simulation, between, period_s, events_s,
-                                                     step_divisor)
+            success, stopped, steps, between_time = _run_in_chunks(mbs, settings, simulation, between, period_s,
+                                                                   events_s, step_divisor)
         detail = ""
     except Exception as error:  # Exudyn raises a plain RuntimeError/ValueError on solver failure
         success, detail = False, str(error)
@@ -173,13 +176,15 @@ def run(mbs: Any, settings: SolverSettings, simulation_settings: Any | None = No
     if stopped:
         raise SolverFailure(f"stopped at t = {reached:.6g} s of {settings.end_time_s:.6g} s", time_s=reached,
                             detail="stopped")
-    return RunInfo(wall_time_s=wall, steps=steps if between is not None else settings.steps, end_time_s=reached)
+    return RunInfo(wall_time_s=wall, steps=steps if between is not None else settings.steps, end_time_s=reached,
+                   between_time_s=between_time)
 
 
 def _run_in_chunks(mbs: Any, settings: SolverSettings, simulation: Any, between: Callable[[Any, float], bool],
                    period_s: float | None, events_s: Sequence[float],
-                   step_divisor: Callable[[], int] | None) -> tuple[bool, bool, int]:
-    """Solve chunk by chunk; returns (success, stopped by ``between``, steps taken)."""
+                   step_divisor: Callable[[], int] | None) -> tuple[bool, bool, int, float]:
+    """Solve chunk by chunk; returns (success, stopped by ``between``, steps taken, wall time of ``between``
+    and ``step_divisor``, s)."""
     import exudyn as exu
 
     h = settings.time_step_s
@@ -196,11 +201,13 @@ def _run_in_chunks(mbs: Any, settings: SolverSettings, simulation: Any, between:
     mbs.sys["dynamicSolver"] = solver
     if not solver.InitializeSolver(mbs, simulation):
         return False, False, 0
-    success, stopped, taken, previous = True, False, 0, 0
+    success, stopped, taken, previous, outside = True, False, 0, 0, 0.0
     write_initial = simulation.solution.file.writeInitialValues
     try:
         for index in sorted(stops):
+            started = time.perf_counter()
             divisor = max(1, int(step_divisor())) if step_divisor else 1
+            outside += time.perf_counter() - started
             solver.it.maxStepSize = h / divisor
             solver.it.endTime = index * h
             taken += (index - previous) * divisor
@@ -211,13 +218,16 @@ def _run_in_chunks(mbs: Any, settings: SolverSettings, simulation: Any, between:
             solver.output.lastSensorsWritten = (index + sample) * h
             # each SolveSteps starts by writing its initial state: once is enough
             simulation.solution.file.writeInitialValues = False
-            if not between(mbs, float(mbs.systemData.GetTime())):
+            started = time.perf_counter()
+            go_on = between(mbs, float(mbs.systemData.GetTime()))
+            outside += time.perf_counter() - started
+            if not go_on:
                 stopped = True
                 break
     finally:
         simulation.solution.file.writeInitialValues = write_initial
         solver.FinalizeSolver(mbs, simulation)
-    return success, stopped, taken
+    return success, stopped, taken, outside
 
 
 def release_system(mbs: Any) -> None:

@@ -52,6 +52,18 @@ def test_benchmark_prints_wall_time_and_steps_per_second(capsys):
     assert out.count("steps/s") == 2 and "symbolic" in out and "python" in out
 
 
+def test_impact_benchmark_prints_each_solver_path_and_where_the_solve_goes(capsys):
+    """Printed numbers only (speed belongs in benchmarks, not in timed tests): every path, its steps per second
+    and real-time factor, and the solve's breakdown."""
+    assert main(["bench", "impact", "--end-time", "0.02", "--repeats", "1", "--solver", "velocity_verlet", "rk44"]) == 0
+    out = capsys.readouterr().out
+    assert "velocity_verlet (default): solve" in out and "rk44 (--solver rk44): solve" in out
+    assert out.count("steps/s equivalent") == 4 and out.count("x real time") == 2
+    for part in ("forces", "contact states", "sensors", "integration", "Python between the step chunks",
+                 "pair objects for"):
+        assert out.count(part) == 2, part
+
+
 def test_a_closed_pipe_ends_quietly():
     # hbexu model --json | head -c 1: the reader goes away before the output is written
     process = subprocess.Popen([sys.executable, "-m", "hbexu", "model", "--json"], stdout=subprocess.PIPE,

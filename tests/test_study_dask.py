@@ -178,6 +178,15 @@ def test_the_sweep_command_end_to_end(tmp_path, capsys):
     assert args.run(args) == 0 and len(capsys.readouterr().out.splitlines()) == 2
 
 
+def test_the_study_benchmark_prints_the_throughput_of_each_worker_count(capsys):
+    from hbexu.cli import main
+
+    assert main(["bench", "study", "--cases", "2", "--workers", "1", "2", "--end-time", "0.01"]) == 0
+    out = capsys.readouterr().out
+    assert "1 worker: " in out and "2 workers: " in out and out.count("cases/min") == 2
+    assert "2 / 1 worker: " in out and "x the throughput" in out
+
+
 def test_a_study_is_a_section_of_hbexu_report(speeds_run):
     blocks = pytest.importorskip("hbexu.report.blocks")
     study, out, _, _ = speeds_run

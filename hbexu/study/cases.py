@@ -16,8 +16,11 @@ FAILURE_KINDS = ("solver", "exception", "executor")
 
 
 def warm_up() -> str:
-    """Import the simulation stack (Exudyn, hbexu's scenario and analysis); returns hbexu's version."""
+    """Import the simulation stack (Exudyn, hbexu's scenario and analysis, scipy's signal package that the CFC
+    filter imports on first use: 0.7 s, which the first case of every worker would pay otherwise); returns
+    hbexu's version."""
     import exudyn  # noqa: F401
+    import scipy.signal  # noqa: F401
 
     import hbexu.scenarios.impact  # noqa: F401
     from hbexu import __version__

@@ -1,0 +1,145 @@
+"""``hbexu bench CASE``: one subcommand per benchmark, from the table :data:`BENCHMARKS` (a new benchmark,
+such as the whole event to rest, is one module in :mod:`hbexu.bench` and one entry here)."""
+
+from __future__ import annotations
+
+import argparse
+from typing import Any, Callable, NamedTuple
+
+
+class Benchmark(NamedTuple):
+    """One ``hbexu bench`` subcommand: its help line, its options and what it runs (returns the exit code)."""
+
+    help: str
+    add_arguments: Callable[[argparse.ArgumentParser], None]
+    run: Callable[[argparse.Namespace], int]
+
+
+def _print(line: str) -> None:
+    print(line, flush=True)  # a long benchmark shows each path as it finishes
+
+
+def _count(value: float) -> str:
+    """A count with a space between thousands, as the README writes them (9 800)."""
+    return f"{value:,.0f}".replace(",", " ")
+
+
+def _timing_arguments(parser: argparse.ArgumentParser) -> None:
+    from hbexu.cli import finite_float, positive_int
+
+    parser.add_argument("--end-time", type=finite_float, default=0.3, help="simulated time, s (0.3)")
+    parser.add_argument("--time-step", type=finite_float, default=1e-4, help="time step, s (1e-4)")
+    parser.add_argument("--repeats", type=positive_int, default=3, help="counted runs per case (3)")
+
+
+def _model(args: argparse.Namespace) -> int:
+    from hbexu.bench.model import free_fall_benchmark
+    from hbexu.simulation import SolverSettings
+
+    settings = SolverSettings(end_time_s=args.end_time, time_step_s=args.time_step)
+    _print(f"free fall of the standing model, {settings.end_time_s} s, h = {settings.time_step_s} s, "
+           f"generalized-alpha, limits active; best of {args.repeats}")
+    for mode in ("symbolic", "python"):
+        r = free_fall_benchmark(mode, settings, args.repeats)
+        _print(f"  limit user functions {mode:<9}: wall {r['wall_time_s']:.3f} s, {r['steps_per_second']:.0f} steps/s, "
+               f"{r['real_time_factor']:.2f} x real time")
+    return 0
+
+
+#: the solver paths ``bench impact`` times by default: the default and the other explicit solver
+IMPACT_SOLVERS = ("velocity_verlet", "rk44")
+
+
+def _impact_arguments(parser: argparse.ArgumentParser) -> None:
+    from hbexu.simulation import SOLVERS
+
+    _timing_arguments(parser)
+    parser.add_argument("--solver", nargs="+", choices=SOLVERS, default=list(IMPACT_SOLVERS),
+                        help=f"the solver paths to time ({' '.join(IMPACT_SOLVERS)}; generalized_alpha, the "
+                             "implicit solver on rigid joints, takes about 3 s a run)")
+
+
+def impact_lines(solver: str, default: bool, result: dict[str, Any]) -> list[str]:
+    """What ``bench impact`` prints for one solver path (:func:`hbexu.bench.impact.impact_benchmark`)."""
+    from hbexu.bench.impact import SOLVE_PARTS
+
+    m, best = result["median"], result["best"]
+    parts = ", ".join(f"{label} {m['exudyn_timers_s'][name]:.3f} s" for name, label in SOLVE_PARTS.items())
+    return [f"  {solver} ({'default' if default else f'--solver {solver}'}): solve {m['solve_s']:.3f} s, "
+            f"{_count(m['steps_per_second'])} steps/s equivalent, {m['real_time_factor']:.2f} x real time "
+            f"({_count(m['steps_taken'])} steps taken with the strike refinement, {_count(m['steps_taken_per_second'])} "
+            f"steps/s); build {m['build_s']:.3f} s, post-processing {m['postprocess_s']:.3f} s",
+            f"    where the solve goes: {parts}, Python between the step chunks (pair switching, energies, "
+            f"guards) {m['between_s']:.3f} s, the rest {m['other_s']:.3f} s; {_count(m['pair_objects'])} Exudyn pair "
+            f"objects for {_count(m['pairs'])} pairs",
+            f"    best run: solve {best['solve_s']:.3f} s ({_count(best['steps_per_second'])} steps/s equivalent)"]
+
+
+def _impact(args: argparse.Namespace) -> int:
+    from hbexu.bench.impact import impact_benchmark
+    from hbexu.scenarios.pedestrian_van import ImpactConfig
+
+    config = ImpactConfig().replace(solver={"end_time_s": args.end_time, "time_step_s": args.time_step})
+    _print(f"pedestrian-van validation case: {config.solver.end_time_s} s at h = {config.solver.time_step_s} s "
+           f"({config.solver.steps} steps); median of {args.repeats} run{'s' if args.repeats > 1 else ''} after a "
+           "warm-up run")
+    default = ImpactConfig().solver.solver
+    for solver in dict.fromkeys(args.solver):
+        result = impact_benchmark(config.replace(solver={"solver": solver}), args.repeats)
+        for line in impact_lines(solver, solver == default, result):
+            _print(line)
+    return 0
+
+
+def _study_arguments(parser: argparse.ArgumentParser) -> None:
+    from hbexu.cli import finite_float, positive_int
+
+    parser.add_argument("--cases", type=positive_int, default=8, help="cases of the study: van speeds from "
+                        "20 km/h in steps of 2 km/h (8)")
+    parser.add_argument("--workers", type=positive_int, nargs="+", default=[1, 2], help="worker counts (1 2)")
+    parser.add_argument("--end-time", type=finite_float, default=0.3, help="simulated time per case, s (0.3)")
+
+
+def study_lines(rows: list[dict[str, Any]]) -> list[str]:
+    """What ``bench study`` prints (:func:`hbexu.study.bench.sweep_benchmark`'s rows)."""
+    lines = [f"  {row['workers']} worker{'s' if row['workers'] > 1 else ''}: {row['cases_per_minute']:.1f} "
+             f"cases/min ({row['wall_time_s']:.2f} s for {row['cases']} cases, {row['mean_case_wall_time_s']:.2f} s "
+             f"per case in its worker; cluster start-up {row['startup_s']:.1f} s, not counted)" for row in rows]
+    first = rows[0]
+    lines += [f"  {row['workers']} / {first['workers']} worker{'s' if first['workers'] > 1 else ''}: "
+              f"{row['cases_per_minute'] / first['cases_per_minute']:.2f} x the throughput" for row in rows[1:]]
+    return lines
+
+
+def _study(args: argparse.Namespace) -> int:
+    from hbexu.study.bench import sweep_benchmark
+
+    _print(f"pedestrian-van study: {args.cases} cases of {args.end_time} s each (van speeds from 20 km/h), from "
+           f"scratch on a local Dask cluster of each worker count")
+    for line in study_lines(sweep_benchmark(args.workers, args.cases, args.end_time)):
+        _print(line)
+    return 0
+
+
+BENCHMARKS = {
+    "model": Benchmark("free fall of the model: compiled against plain-Python joint-limit functions",
+                       _timing_arguments, _model),
+    "impact": Benchmark("the pedestrian-van validation impact: steps/s, real-time factor and where the time goes, "
+                        "per solver path", _impact_arguments, _impact),
+    "study": Benchmark("parameter-study throughput (cases per minute) with 1 and 2 Dask workers",
+                       _study_arguments, _study),
+}
+
+
+def add_bench_command(commands: Any) -> None:
+    """Add ``hbexu bench`` with one subcommand per entry of :data:`BENCHMARKS`."""
+    bench = commands.add_parser("bench", help="benchmarks (wall time, steps per second, where the time goes)",
+                                description="Time a simulation or a study and print wall time, steps per second, "
+                                            "how many times real time it runs (simulated time / wall time) and "
+                                            "where the time goes; writes no file.")
+    cases = bench.add_subparsers(dest="case", required=True, metavar="CASE")
+    for name, benchmark in BENCHMARKS.items():
+        parser = cases.add_parser(name, help=benchmark.help, description=benchmark.help[0].upper() + benchmark.help[1:]
+                                  + "; writes no file.")
+        benchmark.add_arguments(parser)
+        parser.set_defaults(run=benchmark.run)
