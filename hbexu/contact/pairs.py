@@ -339,8 +339,12 @@ class PairContacts:
         flat = np.zeros(len(self._st_sphere), dtype=np.int64)
         start = 0
         spheres = len(self._spheres)
-        for node in dict.fromkeys(surface.node for surface in self._surfaces):
-            members = [i for i, surface in enumerate(self._surfaces) if surface.node is node]
+        def body(surface: TriangleSurface) -> int | None:
+            return None if surface.node is None else int(surface.node)
+
+        for key in dict.fromkeys(body(surface) for surface in self._surfaces):
+            members = [i for i, surface in enumerate(self._surfaces) if body(surface) == key]
+            node = self._surfaces[members[0]].node
             corners, normal, outward = _triangle_frames(np.concatenate([self._surfaces[i].triangles_m
                                                                          for i in members]))
             first = {i: sum(len(self._surfaces[j].triangles_m) for j in members[:k]) for k, i in enumerate(members)}
