@@ -32,6 +32,8 @@ from hbexu.scenarios.pedestrian_van import FIT_TABLE, KMH_TO_M_S, ImpactConfig, 
 PARAMETER_SECTIONS = {"windscreen_frame_stiffness_N_per_m": "van", "initial_gap_m": "van"}
 #: the parameter that sets the time origin (fitted to the peak time, exactly)
 TIME_ORIGIN = "initial_gap_m"
+#: significant digits of the fitted values in the calibration file
+VALUE_DIGITS = 6
 #: the grid over one peak parameter's range (log scale), and how many times it is refined around its best
 GRID_POINTS = 9
 GRID_REFINEMENTS = 2
@@ -170,6 +172,8 @@ def calibrate(config: ImpactConfig, parameters: Sequence[str] = tuple(PARAMETER_
         fitted[TIME_ORIGIN] = float(np.clip(gap, entry["low"], entry["high"]))
         if fitted[TIME_ORIGIN] != gap:
             at_bound.append(TIME_ORIGIN)
+    # the values as the calibration file writes them: the fit it records is what the shipped file gives
+    fitted = {name: float(f"{value:.{VALUE_DIGITS}g}") for name, value in fitted.items()}
     value_g, time_s, _, metrics = evaluate(fitted)
     return CalibrationResult(values=fitted, peak_g=value_g, peak_time_s=time_s, evaluations=len(history),
                              history=history, at_bound=at_bound,
@@ -192,7 +196,7 @@ def calibration_toml(result: CalibrationResult) -> str:
              "# units: SI (N/m, m, s); g for accelerations.", ""]
     for name, entry in table.items():
         value = result.values.get(name, entry["value"])
-        lines += [f"[{name}]", f"value = {value:.6g}", f"low = {entry['low']:g}", f"high = {entry['high']:g}",
+        lines += [f"[{name}]", f"value = {value:.{VALUE_DIGITS}g}", f"low = {entry['low']:g}", f"high = {entry['high']:g}",
                   f"why = {_toml_string(entry['why'])}", ""]
     experiment = reference_values()["experiment"]
     fit = {"target_peak_g": experiment["peak_value"], "target_peak_time_s": experiment["peak_time_s"],
