@@ -34,14 +34,17 @@ LIMIT_MODES = ("symbolic", "python", "off")
 def axis_resistance(theta: Any, omega: Any, limit: AxisLimit, ops: Ops = NUMPY_OPS) -> Any:
     """Restoring torque ``-T`` of one axis (N m) at angle ``theta`` (rad) and rate ``omega`` (rad/s)."""
     upper, lower, delta = limit.upper_rad, limit.lower_rad, limit.transition_rad
-    s_upper = adams_step(theta, upper, 0.0, upper + delta, 1.0, ops)
-    s_lower = adams_step(theta, lower - delta, 1.0, lower, 0.0, ops)
-    k = limit.stiffness_Nm_per_rad
-    damping = limit.joint_damping_Nms_per_rad + limit.stop_damping_Nms_per_rad * (s_upper + s_lower)
-    stopped = k * (theta - upper) * s_upper + k * (theta - lower) * s_lower + damping * omega
-    # inside the range both switches are exactly 0 and the law is the joint damping alone, to the last bit; a
-    # compiled function evaluates only the branch chosen, so most evaluations skip the four STEP trees
-    return ops.where((theta > upper) + (theta < lower), stopped, limit.joint_damping_Nms_per_rad * omega)
+
+    def stopped() -> Any:
+        s_upper = adams_step(theta, upper, 0.0, upper + delta, 1.0, ops)
+        s_lower = adams_step(theta, lower - delta, 1.0, lower, 0.0, ops)
+        k = limit.stiffness_Nm_per_rad
+        damping = limit.joint_damping_Nms_per_rad + limit.stop_damping_Nms_per_rad * (s_upper + s_lower)
+        return k * (theta - upper) * s_upper + k * (theta - lower) * s_lower + damping * omega
+
+    # inside the range both switches are exactly 0 and the law is the joint damping alone, to the last bit: the
+    # choice spares most evaluations the four STEP expressions (compiled functions evaluate only one branch)
+    return ops.choose((theta > upper) + (theta < lower), stopped, lambda: limit.joint_damping_Nms_per_rad * omega)
 
 
 def limit_torque(theta_rad: Any, omega_rad_s: Any, limit: AxisLimit) -> Any:

@@ -8,22 +8,26 @@ import numpy as np
 
 
 class Ops(NamedTuple):
-    """The elementwise minimum, maximum and choice (``where(condition, if_true, if_false)``) of a number type."""
+    """The elementwise minimum and maximum of a number type, and its choice ``choose(condition, if_true,
+    if_false)`` between two branches given as functions of no argument (a plain number evaluates only the one
+    chosen; arrays and symbolic expressions hold both)."""
 
     minimum: Callable[[Any, Any], Any]
     maximum: Callable[[Any, Any], Any]
-    where: Callable[[Any, Any, Any], Any]
+    choose: Callable[[Any, Callable[[], Any], Callable[[], Any]], Any]
 
 
-NUMPY_OPS = Ops(np.minimum, np.maximum, np.where)
-PYTHON_OPS = Ops(min, max, lambda condition, if_true, if_false: if_true if condition else if_false)
+NUMPY_OPS = Ops(np.minimum, np.maximum, lambda condition, if_true, if_false: np.where(condition, if_true(), if_false()))
+PYTHON_OPS = Ops(min, max, lambda condition, if_true, if_false: if_true() if condition else if_false())
 
 
 def symbolic_ops() -> Ops:
-    """Min, max and IfThenElse of Exudyn's symbolic reals (imported only when a symbolic function is recorded)."""
+    """Min, max and IfThenElse of Exudyn's symbolic reals (imported only when a symbolic function is recorded);
+    a compiled IfThenElse evaluates only the branch chosen."""
     import exudyn
 
-    return Ops(exudyn.symbolic.min, exudyn.symbolic.max, exudyn.symbolic.IfThenElse)
+    return Ops(exudyn.symbolic.min, exudyn.symbolic.max,
+               lambda condition, if_true, if_false: exudyn.symbolic.IfThenElse(condition, if_true(), if_false()))
 
 
 def adams_step(x: Any, x0: float, h0: float, x1: float, h1: float, ops: Ops = NUMPY_OPS) -> Any:
