@@ -230,7 +230,8 @@ class PairContacts:
         self._closing: NDArray[np.float64] | None = None
         self.switchings = 0
         self.dropped_layers = 0
-        #: pairs that were due to be switched on but found their pool's objects all taken (served later)
+        #: how many times a pair due to be switched on found its pool's objects all taken (it is served at a
+        #: later switching; a late start shows in late_activation_m)
         self.pool_shortfalls = 0
 
     # building -------------------------------------------------------------------------------------------
@@ -507,13 +508,17 @@ class PairContacts:
             wanted |= self._initial
         quiet = float(np.min(gaps, where=~wanted, initial=np.inf)) / self.closing_speed_m_s
         self._next_update = t + min(max(0.5 * quiet, self.period_s), 10 * self.period_s)
-        if not force and np.array_equal(wanted, self._active):
-            return
+        if force or not np.array_equal(wanted, self._active):
+            self._switch(wanted, gaps, force)
+
+    def _switch(self, wanted: NDArray[np.bool_], gaps: NDArray[np.float64], force: bool) -> None:
+        """Switch off the pairs no longer wanted, then on the wanted ones, the nearest first (should a pool run
+        short), and note a late start and the switched-on objects of each group."""
         off = np.flatnonzero(self._active & ~wanted)
         for pair in off:
             self._switch_off(int(pair))
         due = np.flatnonzero(wanted & ~self._active)
-        due = due[np.argsort(gaps[due], kind="stable")]  # the nearest first, should a pool run short
+        due = due[np.argsort(gaps[due], kind="stable")]
         served = np.array([pair for pair in due if self._switch_on(int(pair))], dtype=np.int64)
         self.pool_shortfalls += len(due) - len(served)
         # a pair switched on already penetrating started late (its lower-bound gap is below zero then); a forced
