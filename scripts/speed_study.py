@@ -41,7 +41,7 @@ def main(argv: list[str] | None = None) -> int:
                      "head_acceleration_peak_cfc1000_time_s": m["head_acceleration_peak_cfc1000_time_s"],
                      "hic15": m["hic15"]})
         print(f"{speed:5.1f} km/h: head peak {m['head_acceleration_peak_cfc1000_g']:7.1f} g at "
-              f"{m['head_acceleration_peak_cfc1000_time_s']:.4f} s, HIC15 {m['hic15']:7.0f}")
+              f"{m['head_acceleration_peak_cfc1000_time_s']:.4f} s from first contact, HIC15 {m['hic15']:7.0f}")
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     with (out / "speed_study.csv").open("w", newline="") as stream:

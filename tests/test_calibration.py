@@ -17,7 +17,9 @@ def test_the_shipped_fit_is_what_the_model_gives_now():
     fit = calibration_fit()
     metrics = simulate_pedestrian_van(ImpactConfig()).metrics
     assert metrics["head_acceleration_peak_cfc1000_g"] == pytest.approx(fit["peak_g"], rel=1e-6), REGENERATE
-    assert metrics["head_acceleration_peak_cfc1000_time_s"] == pytest.approx(fit["peak_time_s"], abs=1e-9), REGENERATE
+    # the fit's time is on the experiment's clock, whose origin the fitted gap puts at the start of the simulation
+    assert metrics["head_acceleration_peak_cfc1000_time_on_experiment_clock_s"] == pytest.approx(
+        fit["peak_time_s"], abs=1e-9), REGENERATE
     experiment = reference_values()["experiment"]
     assert fit["target_peak_g"] == experiment["peak_value"] and fit["target_peak_time_s"] == experiment["peak_time_s"]
     assert fit["peak_residual_relative"] == pytest.approx(fit["peak_g"] / fit["target_peak_g"] - 1.0)

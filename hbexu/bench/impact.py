@@ -45,13 +45,13 @@ def impact_run(config: Any) -> dict[str, Any]:
     if info is None or error:
         raise SolverFailure(f"the benchmark's run failed: {error}", float(mbs.systemData.GetTime()))
     solved = time.perf_counter()
-    channels, poses = _collect(mbs, system)
-    physical_checks(system, channels, poses)
+    channels, poses, zero = _collect(mbs, system)
+    physical_checks(system, channels, poses, zero.simulation_time_s)
     timer = mbs.sys["dynamicSolver"].timer
     timers = {name: float(getattr(timer, name)) for name in SOLVE_PARTS}
     pairs = system.recorder.pairs
     release_system(mbs)
-    impact_metrics(config, channels)
+    impact_metrics(config, channels, zero)
     finished = time.perf_counter()
     solve_s, nominal = info.wall_time_s, config.solver.steps
     return {"build_s": built - started, "solve_s": solve_s, "postprocess_s": finished - solved,

@@ -114,7 +114,8 @@ def _with_uncertainty(sections: Sequence[Section], data: ReportData, summary: di
     from hbexu.report.uncertainty import uncertainty_section
 
     head = data.channels["head_acceleration_cfc1000_resultant_g"]
-    section = uncertainty_section(summary, (head.time_s, head.values))
+    # drawn on the experiment's clock, as the band: its origin lies experiment_time_origin_s from T0
+    section = uncertainty_section(summary, (head.time_s - data.get("experiment_time_origin_s"), head.values))
     keys = [s.key for s in sections]
     at = keys.index("validation") + 1 if "validation" in keys else len(keys)
     return (*sections[:at], section, *sections[at:])

@@ -43,7 +43,7 @@ def draw_band(summary: Mapping[str, Any], figure: Any, nominal: tuple[np.ndarray
             ax.plot(_ms(nominal[0]), nominal[1], color="black", lw=0.9, label="validation run")
         if key == "simulation_time":
             peak, when = summary["metrics"]["head_acceleration_peak_cfc1000_g"], \
-                summary["metrics"]["head_acceleration_peak_cfc1000_time_s"]
+                summary["metrics"]["head_acceleration_peak_cfc1000_time_on_experiment_clock_s"]
             if peak["n"]:
                 ax.errorbar(_ms(when["p50"]), peak["p50"], xerr=[[_ms(when["p50"] - when["p05"])],
                                                                  [_ms(when["p95"] - when["p50"])]],
@@ -55,8 +55,8 @@ def draw_band(summary: Mapping[str, Any], figure: Any, nominal: tuple[np.ndarray
             ax.plot(_ms(paper["peak_time_s"]), paper["peak_value"], "s", color=PAPER_COLOUR,
                     label="paper's model's peak")
         ax.set(xlabel=f"{title} [ms]", ylabel="head CG acceleration, CFC 1000 [g]")
-        window = summary["metrics"]["head_acceleration_peak_cfc1000_time_s" if key == "simulation_time" else
-                                    "head_impact_time_s"]
+        window = summary["metrics"]["head_acceleration_peak_cfc1000_time_on_experiment_clock_s"
+                                    if key == "simulation_time" else "head_impact_time_s"]
         if window["n"]:  # the strikes, with 30 ms either side
             ax.set_xlim(max(_ms(window["min"]) - 30.0, float(time_ms[0])), min(_ms(window["max"]) + 30.0,
                                                                               float(time_ms[-1])))

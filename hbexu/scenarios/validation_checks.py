@@ -24,7 +24,8 @@ LITERATURE_FILE = "pedestrian_kinematics_literature.toml"
 CHECK_SPEEDS_KMH = (20.0, 30.0, 40.0)
 #: relative step of the sensitivity's finite differences
 SENSITIVITY_STEP = 0.05
-PEAK, PEAK_TIME = "head_acceleration_peak_cfc1000_g", "head_acceleration_peak_cfc1000_time_s"
+#: the peak time on the experiment's clock (the gap moves it; from first contact it does not move)
+PEAK, PEAK_TIME = "head_acceleration_peak_cfc1000_g", "head_acceleration_peak_cfc1000_time_on_experiment_clock_s"
 
 
 @dataclass(frozen=True)

@@ -68,6 +68,9 @@ def run_pedestrian_van_case(configuration: Mapping[str, Any], curve: bool = Fals
                                   "head_acceleration_cfc1000_resultant_g": [round(float(v), 3) for v in head.values]}
     except Exception as error:  # recorded, so that the study goes on
         document = failed_document("pedestrian-van", configuration, error, "exception")
+    # a case keeps no channels, and the criteria's constants and sources are the same for every case
+    for key in ("channels", "injury_criteria"):
+        document.pop(key, None)
     if document["status"] == "failed":
         document.setdefault("failure_kind", "solver")
     document["case_wall_time_s"] = time.perf_counter() - started

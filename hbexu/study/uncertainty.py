@@ -33,7 +33,7 @@ DISTRIBUTIONS = ("uniform", "log-uniform", "choice")
 #: the criteria summarised: results.json key, title, unit, scale to the unit
 CRITERIA: tuple[tuple[str, str, str, float], ...] = (
     ("head_acceleration_peak_cfc1000_g", "head peak, CFC 1000", "g", 1.0),
-    ("head_acceleration_peak_cfc1000_time_s", "time of the head peak", "ms", 1e3),
+    ("head_acceleration_peak_cfc1000_time_on_experiment_clock_s", "time of the head peak", "ms", 1e3),
     ("hic15", "HIC15", "", 1.0),
     ("head_impact_time_s", "head impact time after first contact", "ms", 1e3),
     ("head_impact_speed_m_s", "head impact speed relative to the van", "m/s", 1.0),
@@ -163,7 +163,9 @@ def _statistics(values: np.ndarray) -> dict[str, float | int | None]:
 
 
 def _band(documents: Sequence[Mapping[str, Any]], aligned: bool) -> dict[str, list[float]] | None:
-    """Percentiles of the head curves at each time (aligned at first vehicle contact or not)."""
+    """Percentiles of the head curves at each time: from first vehicle contact (``aligned``, the curves' own time
+    axis) or on the experiment's clock (its origin at the start of each simulation, ``experiment_time_origin_s``
+    from first contact)."""
     curves = []
     for document in documents:
         curve = document.get("curves")
@@ -171,8 +173,8 @@ def _band(documents: Sequence[Mapping[str, Any]], aligned: bool) -> dict[str, li
             continue
         values = np.asarray(curve[CURVE], dtype=float)
         time_s = curve["time_start_s"] + curve["time_step_s"] * np.arange(values.size)
-        if aligned:
-            time_s = time_s - document["first_vehicle_contact_time_s"]
+        if not aligned:
+            time_s = time_s - document["experiment_time_origin_s"]
         curves.append((time_s, values))
     if not curves:
         return None
@@ -205,7 +207,7 @@ def summarise(study: Study, parameters: Sequence[UncertainParameter], out_dir: s
     experiment = reference_values()["experiment"]
     percentile = {}
     for name, key, reference in (("peak_percentile", "head_acceleration_peak_cfc1000_g", experiment["peak_value"]),
-                                 ("time_percentile", "head_acceleration_peak_cfc1000_time_s",
+                                 ("time_percentile", "head_acceleration_peak_cfc1000_time_on_experiment_clock_s",
                                   experiment["peak_time_s"])):
         values = columns[key][np.isfinite(columns[key])]
         percentile[name] = float(percentileofscore(values, reference, kind="mean")) if values.size else None
