@@ -84,41 +84,61 @@ def _model(args: argparse.Namespace) -> int:
 
 
 def _impact_config(args: argparse.Namespace):
-    """Defaults, then the TOML file, then the command-line options."""
-    from hbexu.scenarios.pedestrian_van import ImpactConfig
+    """The scenario's defaults, then the TOML file, then the command-line options."""
+    import tomllib
 
     from hbexu.files import read_text_file
+    from hbexu.scenarios.registry import get_scenario
 
-    config = ImpactConfig()
+    mapping: dict[str, dict[str, object]] = {}
     if args.config is not None:
-        config = ImpactConfig.from_toml(read_text_file(args.config, "configuration file"), str(args.config))
-    changes: dict[str, dict[str, object]] = {}
-    for option, section, key in (("speed_kmh", "van", "speed_kmh"), ("deceleration", "van", "deceleration_m_s2"),
+        text = read_text_file(args.config, "configuration file")
+        try:
+            mapping = tomllib.loads(text)
+        except tomllib.TOMLDecodeError as error:
+            raise HbexuInputError(f"{args.config}: not valid TOML: {error}") from None
+    from hbexu.config import check_tables
+
+    check_tables(mapping, tuple(mapping), str(args.config))
+    mapping = {name: dict(values) if isinstance(values, dict) else values for name, values in mapping.items()}
+    for option, section, key in (("vehicle", "vehicle", "name"), ("speed_kmh", "vehicle", "speed_kmh"),
+                                 ("deceleration", "vehicle", "deceleration_m_s2"), ("to_rest", "event", "to_rest"),
                                  ("end_time", "solver", "end_time_s"), ("time_step", "solver", "time_step_s"),
                                  ("solver", "solver", "solver"), ("stance", "pedestrian", "stance"),
                                  ("struck_side", "pedestrian", "struck_side")):
-        value = getattr(args, option)
-        if value is not None:
-            changes.setdefault(section, {})[key] = value
-    return config.replace(**changes) if changes else config
+        value = getattr(args, option, None)
+        if value is not None and value is not False:
+            mapping.setdefault(section, {})[key] = value
+    if mapping.get("event", {}).get("to_rest") and "end_time_s" not in mapping.get("solver", {}):
+        from hbexu.scenarios.to_rest import rest_settings
+
+        mapping.setdefault("solver", {})["end_time_s"] = rest_settings().default_end_time_s
+    return get_scenario(args.scenario).configure(mapping)
 
 
 def _simulate(args: argparse.Namespace) -> int:
     from hbexu.progress import Progress
     from hbexu.results import RESULT_FILES, write_results
-    from hbexu.scenarios.impact import convergence_check, output_channels, result_document, simulate_pedestrian_van
-    from hbexu.validation_case import references_apply
+    from hbexu.scenarios.registry import get_scenario
 
     from hbexu.files import output_dir
 
+    scenario = get_scenario(args.scenario)
     config = _impact_config(args)
+    pedestrian = hasattr(config, "vehicle")
+    if (args.convergence or args.checks) and not pedestrian:
+        raise HbexuInputError(f"--convergence and --checks are for the pedestrian scenarios, not {scenario.name!r}")
     output_dir(args.out, "--out")
-    with Progress(config.solver.end_time_s, f"simulate {config.van.speed_kmh:g} km/h", "s", quiet=args.quiet) as bar:
-        result = simulate_pedestrian_van(config, bar.callback("time"))
+    end_s = config.solver.end_time_s
+    label = f"simulate {config.vehicle.name} {config.vehicle.speed_kmh:g} km/h" if pedestrian else f"simulate {scenario.name}"
+    with Progress(end_s, label, "s", quiet=args.quiet) as bar:
+        result = scenario.simulate(config, bar.callback("time"))
         if not result.error:
-            bar.advance_to(config.solver.end_time_s)
+            bar.advance_to(end_s)
     extra = {}
     if args.convergence and not result.error:
+        from hbexu.scenarios.impact import convergence_check
+
         with Progress(1, "convergence: the same run at half the time step", "run", quiet=args.quiet) as bar:
             extra["convergence"] = convergence_check(config, result)
             bar.advance()
@@ -130,11 +150,24 @@ def _simulate(args: argparse.Namespace) -> int:
         with Progress(runs, "checks: published figures and sensitivity", "run", quiet=args.quiet) as bar:
             extra["literature_checks"] = literature_checks(config, result.metrics, progress=bar.callback("step"))
             extra["sensitivity"] = sensitivity(config, result.metrics, progress=bar.callback("step"))
-    document = result_document(result, extra)
-    out = write_results(args.out, document, output_channels(result), result.poses)
+    document = scenario.document(result, extra)
+    out = write_results(args.out, document, scenario.channels(result), result.poses)
     if result.error:
         print(f"hbexu: simulation failed: {result.error}; what was computed is in {out}", file=sys.stderr)
         return EXIT_SOLVER
+    if pedestrian:
+        _print_pedestrian_summary(document, config)
+    else:
+        print(f"{scenario.name}: completed ({end_s:g} s simulated)")
+    print(f"wrote {', '.join(RESULT_FILES)} in {out}")
+    return 0
+
+
+def _print_pedestrian_summary(document: dict[str, Any], config: Any) -> None:
+    """The lines ``simulate`` prints of a pedestrian run: head peak, references, criteria, speed; to rest also
+    the trajectory, throw and ground impact; and what --convergence and --checks found."""
+    from hbexu.validation_case import references_apply
+
     reference = ""
     if references_apply(document["configuration"]):
         reference = (f"; {document['head_acceleration_peak_cfc1000_time_on_experiment_clock_s']:.4f} s on the "
@@ -145,15 +178,37 @@ def _simulate(args: argparse.Namespace) -> int:
     print(f"head CG acceleration peak (CFC 1000): {document['head_acceleration_peak_cfc1000_g']:.2f} g at "
           f"{document['head_acceleration_peak_cfc1000_time_s']:.4f} s from {zero}{reference}; raw "
           f"{document['head_acceleration_peak_g']:.2f} g; HIC15 {document['hic15']:.0f}; solved in "
-          f"{document['wall_time_s']:.2f} s wall ({config.solver.end_time_s / document['wall_time_s']:.2f} x real time)")
-    if "convergence" in extra:
-        c = extra["convergence"]
+          f"{document['wall_time_s']:.2f} s wall ({document['real_time_factor']:.2f} x real time)")
+    if config.event.to_rest:
+        rest = f"at rest {document['rest_time_s']:.2f} s after first contact" if document["at_rest"] else \
+            f"not at rest by the end ({config.solver.end_time_s:g} s)"
+        ground = (f"head ground impact at {document['ground_impact_time_s']:.3f} s, "
+                  f"{document['ground_impact_head_speed_m_s']:.1f} m/s, peak "
+                  f"{document['ground_impact_head_acceleration_peak_cfc1000_g']:.0f} g, HIC15 "
+                  f"{document['ground_impact_hic15']:.0f}") if document["ground_impact_time_s"] is not None else \
+            "no head ground impact"
+        print(f"{document['trajectory_class']}: thrown {document['throw_distance_m']:.2f} m, {rest}; {ground}")
+    if "convergence" in document:
+        c = document["convergence"]
         print(f"half time step: peak {c['peak_change_relative']:+.2%}, time {c['peak_time_change_relative']:+.2%}")
-    if "literature_checks" in extra:
-        checks = extra["literature_checks"]
+    if "literature_checks" in document:
+        checks = document["literature_checks"]
         print(f"published figures: {checks['inside']} of {checks['total']} inside their range "
               f"(speeds {', '.join(f'{v:g}' for v in checks['speeds_kmh'])} km/h)")
-    print(f"wrote {', '.join(RESULT_FILES)} in {out}")
+
+
+def _vehicles(args: argparse.Namespace) -> int:
+    from hbexu.vehicles.catalog import vehicle_summary, vehicle_names
+
+    rows = [vehicle_summary(name) for name in vehicle_names()]
+    if args.json:
+        print(json.dumps({"vehicles": rows}, indent=2))
+        return 0
+    for row in rows:
+        print(f"{row['name']:<16} {row['kind']:<22} bumper {row['bumper_top_m']:.2f} m, leading edge "
+              f"{row['leading_edge_height_m']:.2f} m, windscreen {row['windscreen_angle_deg']:.0f} deg, roof "
+              f"{row['roof_height_m']:.2f} m, width {row['width_m']:.2f} m; friction {row['friction']:g}")
+        print(f"{'':<16} source: {row['source']}")
     return 0
 
 
@@ -203,17 +258,27 @@ def _compare(args: argparse.Namespace) -> int:
     return 0
 
 
-def _add_impact_options(command: argparse.ArgumentParser) -> None:
-    command.add_argument("scenario", choices=["pedestrian-van"], help="the scenario")
-    command.add_argument("--config", help="TOML file with sections van, pedestrian, contact, solver")
-    command.add_argument("--speed-kmh", type=finite_float, help="van speed at t = 0, km/h (28)")
-    command.add_argument("--deceleration", type=finite_float, help="van braking deceleration, m/s^2 (0.8)")
+def _add_impact_options(command: argparse.ArgumentParser, scenarios: Sequence[str]) -> None:
+    from hbexu.scenarios.registry import get_scenario
+
+    command.add_argument("scenario", choices=scenarios, help="the scenario: " + "; ".join(
+        f"{name}: {get_scenario(name).summary}" for name in scenarios))
+    command.add_argument("--config", help="TOML file with sections vehicle, pedestrian, contact, event, solver")
+    command.add_argument("--vehicle", help="pedestrian-vehicle: a shipped vehicle (hbexu vehicles) or a vehicle file "
+                                           "(.toml)")
+    command.add_argument("--speed-kmh", type=finite_float, help="vehicle speed at t = 0, km/h (28)")
+    command.add_argument("--deceleration", type=finite_float,
+                         help="vehicle braking deceleration until it stops, m/s^2 (pedestrian-van 0.8, "
+                              "pedestrian-vehicle 7)")
+    command.add_argument("--to-rest", action="store_true", default=None,
+                         help="run until the body is at rest on the road (ground impact, throw distance, "
+                              "trajectory class); --end-time is then the longest it may take (5 s)")
     command.add_argument("--end-time", type=finite_float, help="simulated time, s (0.3)")
     command.add_argument("--time-step", type=finite_float, help="time step, s (1e-4)")
     command.add_argument("--solver", choices=["velocity_verlet", "rk44", "generalized_alpha"],
                          help="time integration (velocity_verlet)")
     command.add_argument("--stance", choices=["standing", "walking_mid_stance"], help="pedestrian posture (standing)")
-    command.add_argument("--struck-side", choices=["left", "right"], help="side facing the van (left)")
+    command.add_argument("--struck-side", choices=["left", "right"], help="side facing the vehicle (left)")
     command.add_argument("--quiet", action="store_true",
                          help="no progress bar (none is drawn either when standard error is not a terminal)")
 
@@ -237,13 +302,22 @@ def parser() -> argparse.ArgumentParser:
     model.add_argument("--json", action="store_true", help="print one JSON object")
     model.set_defaults(run=_model)
 
+    vehicles = commands.add_parser("vehicles", help="list the shipped vehicles",
+                                   description="List the shipped vehicles (name, kind, the heights and angles of "
+                                               "their front, where the numbers come from); writes no file.")
+    vehicles.add_argument("--json", action="store_true", help="print one JSON object")
+    vehicles.set_defaults(run=_vehicles)
+
+    from hbexu.scenarios.registry import scenario_names
+
     simulate = commands.add_parser(
         "simulate", help="run a scenario and write its results",
-        description="Run the pedestrian-van impact and write DIR/results.json (metrics, injury criteria, references, "
+        description="Run a scenario (the pedestrian-van validation case, or pedestrian-vehicle with any vehicle, to "
+                    "rest with --to-rest) and write DIR/results.json (metrics, injury criteria, references, "
                     "time zero, channel metadata, configuration, versions), DIR/channels.npz and DIR/channels.csv "
                     "(every channel with its unit, SAE J211 frames for body channels) and DIR/poses.npz (segment "
                     "poses for hbexu render and hbexu report); every time is from time zero, first vehicle contact.")
-    _add_impact_options(simulate)
+    _add_impact_options(simulate, scenario_names())
     simulate.add_argument("--convergence", action="store_true", help="also run at half the time step and compare")
     simulate.add_argument("--checks", action="store_true",
                           help="also compare with published figures nobody fitted (runs at 20, 30 and 40 km/h) "
@@ -256,7 +330,7 @@ def parser() -> argparse.ArgumentParser:
         "calibrate", help="fit the calibrated parameters to the experiment",
         description="Fit the calibrated parameters (Nelder-Mead, one simulation per evaluation) so that the CFC 1000 "
                     "head peak matches the experiment; writes the fitted table as FILE.toml.")
-    _add_impact_options(calibrate)
+    _add_impact_options(calibrate, ("pedestrian-van",))
     calibrate.add_argument("--parameters", nargs="+", default=["windscreen_frame_stiffness_N_per_m", "initial_gap_m"],
                            help="parameters to fit")
     calibrate.add_argument("--max-evaluations", type=positive_int, default=40, help="simulation runs at most (40)")

@@ -26,6 +26,11 @@ def section_from_mapping(cls: type[T], data: Mapping[str, Any] | None, path: str
     for key, value in data.items():
         default = fields[key].default
         expected = type(default) if default is not dataclasses.MISSING else None
+        if default is None:  # an optional number: None takes the value from elsewhere (the field says where)
+            expected = float
+            if value is None:
+                values[key] = value
+                continue
         if expected is float and isinstance(value, int) and not isinstance(value, bool):
             value = float(value)
         if expected is not None and not isinstance(value, expected):

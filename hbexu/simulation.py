@@ -129,14 +129,17 @@ def exudyn_solver_type(settings: SolverSettings) -> Any:
 
 def run(mbs: Any, settings: SolverSettings, simulation_settings: Any | None = None,
         between: Callable[[Any, float], bool] | None = None, period_s: float | None = None,
-        events_s: Sequence[float] = (), step_divisor: Callable[[], int] | None = None) -> RunInfo:
+        events_s: Sequence[float] = (), step_divisor: Callable[[], int] | None = None,
+        done: Callable[[], bool] | None = None) -> RunInfo:
     """Assemble (if needed) and solve ``mbs`` dynamically.
 
     With ``between``, the solver stops every ``period_s`` (and at each time of ``events_s``; both are
     rounded to the sample grid, so samples stay uniform) and calls ``between(mbs, t)``; a False return
     stops the run there (the solution so far is kept). This replaces a Python function called after
     every step: the steps in between run in Exudyn alone. ``step_divisor()``, asked before each chunk,
-    divides the time step for that chunk (for example while a stiff contact is closed).
+    divides the time step for that chunk (for example while a stiff contact is closed). After a stop by
+    ``between``, ``done()`` tells a run that is complete (its end event came: the body at rest) from one
+    that was stopped.
 
     Raises :class:`SolverFailure` with the time reached when the solver stops early; the sensor data
     stored up to that time stay available in ``mbs``.
@@ -173,7 +176,7 @@ def run(mbs: Any, settings: SolverSettings, simulation_settings: Any | None = No
             f"solver stopped at t = {reached:.6g} s of {settings.end_time_s:.6g} s "
             f"(time step {settings.time_step_s:g} s): {detail or 'Newton did not converge'}",
             time_s=reached, detail=detail)
-    if stopped:
+    if stopped and not (done and done()):
         raise SolverFailure(f"stopped at t = {reached:.6g} s of {settings.end_time_s:.6g} s", time_s=reached,
                             detail="stopped")
     return RunInfo(wall_time_s=wall, steps=steps if between is not None else settings.steps, end_time_s=reached,

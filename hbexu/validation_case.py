@@ -14,7 +14,7 @@ from typing import Any, Mapping
 
 #: the configuration entries (section, key) that define the physical test
 PHYSICAL_TEST_KEYS: tuple[tuple[str, str], ...] = (
-    ("van", "speed_kmh"), ("van", "deceleration_m_s2"), ("van", "lateral_offset_m"),
+    ("vehicle", "name"), ("vehicle", "speed_kmh"), ("vehicle", "deceleration_m_s2"), ("vehicle", "lateral_offset_m"),
     ("pedestrian", "stance"), ("pedestrian", "stature_m"), ("pedestrian", "mass_kg"),
 )
 
@@ -28,7 +28,7 @@ def validation_configuration() -> dict[str, Any]:
 
 def differences_from_validation_case(configuration: Mapping[str, Any]) -> dict[str, tuple[Any, Any]]:
     """The physical-test entries of ``configuration`` (a ``results.json`` "configuration") that differ
-    from the validation case: ``{"van.speed_kmh": (40.0, 28.0)}`` (this run's value, the case's value)."""
+    from the validation case: ``{"vehicle.speed_kmh": (40.0, 28.0)}`` (this run's value, the case's value)."""
     case = validation_configuration()
     differences = {}
     for section, key in PHYSICAL_TEST_KEYS:
@@ -45,7 +45,7 @@ def references_apply(configuration: Mapping[str, Any]) -> bool:
 
 
 def differences_text(differences: Mapping[str, tuple[Any, Any]]) -> str:
-    """``"van.speed_kmh = 40 (validation case 28)"``, comma-separated."""
+    """``"vehicle.speed_kmh = 40 (validation case 28)"``, comma-separated."""
     return ", ".join(f"{name} = {value:g} (validation case {expected:g})" if isinstance(value, (int, float))
                      and isinstance(expected, (int, float)) else f"{name} = {value} (validation case {expected})"
                      for name, (value, expected) in differences.items())

@@ -31,7 +31,7 @@ def main(argv: list[str] | None = None) -> int:
     end_time = 0.12 if args.quick else 0.3
     rows = []
     for speed in speeds:
-        result = simulate_pedestrian_van(ImpactConfig().replace(van={"speed_kmh": speed},
+        result = simulate_pedestrian_van(ImpactConfig().replace(vehicle={"speed_kmh": speed},
                                                                 solver={"end_time_s": end_time}))
         if result.error:
             print(f"{speed:g} km/h failed: {result.error}", file=sys.stderr)

@@ -46,7 +46,7 @@ def test_the_body_stands_at_rest_on_the_road_when_the_van_arrives(default_run):
 def test_van_follows_the_imposed_motion(default_run):
     config = default_run.config
     time_s = default_run.channels["van_position_x"].time_s + default_run.metrics["time_zero"]["simulation_time_s"]
-    v0, a = config.van.speed_kmh * KMH_TO_M_S, config.van.deceleration_m_s2
+    v0, a = config.vehicle.speed_kmh * KMH_TO_M_S, config.vehicle.deceleration_m_s2
     position = default_run.channels["van_position_x"].values
     np.testing.assert_allclose(position - position[0], v0 * (time_s - time_s[0]) - 0.5 * a * (time_s**2 - time_s[0]**2),
                                atol=1e-4)
@@ -58,7 +58,7 @@ def test_implicit_van_on_its_translational_joint_follows_the_imposed_motion_exac
     result = simulate_pedestrian_van(config)
     assert result.error is None
     time_s = result.channels["van_position_x"].time_s - result.channels["van_position_x"].time_s[0]
-    v0, a = config.van.speed_kmh * KMH_TO_M_S, config.van.deceleration_m_s2
+    v0, a = config.vehicle.speed_kmh * KMH_TO_M_S, config.vehicle.deceleration_m_s2
     displacement = result.channels["van_position_x"].values - result.channels["van_position_x"].values[0]
     np.testing.assert_allclose(displacement, v0 * (time_s - time_s[0]) - 0.5 * a * (time_s**2 - time_s[0]**2), atol=1e-9)
 
@@ -67,7 +67,7 @@ def test_first_contact_comes_when_the_van_has_closed_the_gap(default_run):
     """Time zero is first vehicle contact: on the simulation clock when the van has closed the gap; every time axis
     runs from it, with a sample exactly at T0 and one at the start of the simulation."""
     config = default_run.config
-    v0, a, gap = config.van.speed_kmh * KMH_TO_M_S, config.van.deceleration_m_s2, config.van.initial_gap_m
+    v0, a, gap = config.vehicle.speed_kmh * KMH_TO_M_S, config.vehicle.deceleration_m_s2, config.vehicle.initial_gap_m
     arrival = (v0 - np.sqrt(v0**2 - 2 * a * gap)) / a
     zero = default_run.metrics["time_zero"]
     assert zero["simulation_time_s"] == pytest.approx(arrival, abs=1.5e-3)
@@ -258,7 +258,8 @@ def test_pooled_pair_objects_give_the_run_of_one_object_per_pair(default_run, mo
     assert pooled.metrics["contact_pair_objects"] < 0.5 * pooled.metrics["contact_pairs"]
     assert pooled.metrics["contact_pool_shortfalls"] == 0 == default_run.metrics["contact_pool_shortfalls"]
     assert pooled.metrics["contact_switchings"] == one_each.metrics["contact_switchings"]
-    for name in ("head_acceleration", "head_position_relative_to_van", "body_contact_force", "road_contact_force"):
+    for name in ("head_acceleration_global", "head_position_relative_to_van", "body_contact_force_global",
+                 "road_contact_force_global"):
         np.testing.assert_allclose(pooled.channels[name].values, one_each.channels[name].values, rtol=1e-9, atol=1e-9)
 
 
@@ -310,9 +311,7 @@ def test_the_strike_region_is_measured_and_follows_the_stature():
     """Where the head strikes comes from the contact geometry: a short pedestrian's head reaches the glass,
     the average male's the stiff zone near the frame, a tall one's the roof header; the reported height lies
     in the reported region of the van profile."""
-    from hbexu.scenarios.van import load_van
-
-    profile = load_van()
+    profile = ImpactConfig().vehicle.geometry()
     heights = list(profile.profile_m[:, 1]) + [np.inf]
     regions = {}
     for stature, mass in ((1.52, 50.0), (1.79, 77.0), (1.95, 110.0)):
@@ -392,15 +391,15 @@ def test_results_are_written_with_configuration_versions_and_channels(default_ru
 
 
 @pytest.mark.parametrize("data, message", [
-    ({"van": {"speed": 28}}, "unknown key(s) ['van.speed']"),
-    ({"van": {"speed_kmh": 500.0}}, "speed_kmh must be in [1, 80] km/h, got 500.0"),
-    ({"van": {"speed_kmh": "fast"}}, "van.speed_kmh must be a float, got 'fast'"),
+    ({"vehicle": {"speed": 28}}, "unknown key(s) ['vehicle.speed']"),
+    ({"vehicle": {"speed_kmh": 500.0}}, "speed_kmh must be in [1, 80] km/h, got 500.0"),
+    ({"vehicle": {"speed_kmh": "fast"}}, "vehicle.speed_kmh must be a float, got 'fast'"),
     ({"pedestrian": {"struck_side": "front"}}, "struck_side must be one of ['left', 'right'], got 'front'"),
     ({"solver": {"time_step_s": 1.0}}, "time_step_s must be in"),
     ({"solver": {"solver": "euler"}}, "solver must be one of"),
     ({"solver": {"time_step_s": 2e-4}}, "time_step_s must be at most 0.000125 s"),
     ({"contact": {"restitution_body_vehicle": 0.0}}, "restitution_body_vehicle must be in [0.01, 1]"),
-    ({"vehicle": {}}, "unknown section(s) ['vehicle']"),
+    ({"truck": {}}, "unknown section(s) ['truck']"),
 ])
 def test_configuration_errors_name_the_value(data, message):
     with pytest.raises(HbexuInputError) as error:
@@ -409,8 +408,8 @@ def test_configuration_errors_name_the_value(data, message):
 
 
 def test_configuration_from_toml():
-    config = ImpactConfig.from_toml('[van]\nspeed_kmh = 36\n[pedestrian]\nstance = "walking_mid_stance"\n')
-    assert config.van.speed_kmh == 36.0 and config.pedestrian.stance == "walking_mid_stance"
+    config = ImpactConfig.from_toml('[vehicle]\nspeed_kmh = 36\n[pedestrian]\nstance = "walking_mid_stance"\n')
+    assert config.vehicle.speed_kmh == 36.0 and config.pedestrian.stance == "walking_mid_stance"
     with pytest.raises(HbexuInputError, match="not valid TOML"):
         ImpactConfig.from_toml("[van\nspeed_kmh = 1")
 

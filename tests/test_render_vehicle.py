@@ -10,7 +10,7 @@ from PIL import Image
 
 from hbexu.cli import main
 from hbexu.errors import HbexuInputError
-from hbexu.geometry.van_graphics import VanPalette
+from hbexu.geometry.vehicle_graphics import VehiclePalette
 from hbexu.kinematics import SegmentPose, place_on_floor
 from hbexu.render.key_frames import key_frame_name, render_key_frames
 from hbexu.render.motion import load_motion, motion_from_poses, save_motion
@@ -29,7 +29,7 @@ def approach_motion(subject, count=6):
     pose = {n: SegmentPose(heading @ p.position_m, heading @ p.rotation) for n, p in standing.items()}
     van = np.column_stack([np.linspace(-1.4, -0.25, count), np.zeros(count), np.zeros(count)])
     return motion_from_poses(np.linspace(0.0, 0.1, count), [pose] * count, stature_m=subject.stature_m,
-                             mass_kg=subject.mass_kg, van_position_m=van)
+                             mass_kg=subject.mass_kg, vehicle_position_m=van)
 
 
 def read(path):
@@ -37,7 +37,7 @@ def read(path):
 
 
 def van_paint_mask(image):
-    """Pixels of the van's paint (red: the default VanPalette), lit or in shade."""
+    """Pixels of the van's paint (red: the default VehiclePalette), lit or in shade."""
     r, g, b = image[..., 0], image[..., 1], image[..., 2]
     return without_overlays((r > 110.0) & (r > 2.2 * g) & (r > 2.2 * b))
 
@@ -51,21 +51,21 @@ def test_van_track_round_trips_through_poses_file(tmp_path, subject):
     motion = approach_motion(subject)
     save_motion(tmp_path / "poses.npz", motion)
     loaded = load_motion(tmp_path)
-    assert loaded.has_van and not motion_from_poses([0.0], [motion.poses(0)]).has_van
-    assert np.array_equal(loaded.van_position_m, motion.van_position_m)
-    assert not loaded.van_position_m.flags.writeable
+    assert loaded.has_vehicle and not motion_from_poses([0.0], [motion.poses(0)]).has_vehicle
+    assert np.array_equal(loaded.vehicle_position_m, motion.vehicle_position_m)
+    assert not loaded.vehicle_position_m.flags.writeable
 
 
 @pytest.mark.parametrize("change, message", [
-    (lambda van: van[:, :2], r"van_position_m must have shape \(6, 3\).*got \(6, 2\)"),
-    (lambda van: van[:-1], r"van_position_m must have shape \(6, 3\).*got \(5, 3\)"),
-    (lambda van: np.where(np.arange(6)[:, None] == 4, np.nan, van), r"van_position_m must be finite.*sample 4"),
+    (lambda van: van[:, :2], r"vehicle_position_m must have shape \(6, 3\).*got \(6, 2\)"),
+    (lambda van: van[:-1], r"vehicle_position_m must have shape \(6, 3\).*got \(5, 3\)"),
+    (lambda van: np.where(np.arange(6)[:, None] == 4, np.nan, van), r"vehicle_position_m must be finite.*sample 4"),
 ])
 def test_malformed_van_tracks_are_rejected(tmp_path, subject, change, message):
     path = save_motion(tmp_path / "poses.npz", approach_motion(subject))
     with np.load(path) as data:
         arrays = {k: data[k] for k in data.files}
-    arrays["van_position_m"] = change(arrays["van_position_m"])
+    arrays["vehicle_position_m"] = change(arrays["vehicle_position_m"])
     np.savez(tmp_path / "bad.npz", **arrays)
     with pytest.raises(HbexuInputError, match=message):
         load_motion(tmp_path / "bad.npz")
@@ -75,7 +75,7 @@ def test_unknown_arrays_are_still_rejected(tmp_path, subject):
     path = save_motion(tmp_path / "poses.npz", approach_motion(subject))
     with np.load(path) as data:
         arrays = {k: data[k] for k in data.files}
-    np.savez(tmp_path / "bad.npz", **arrays, truck_position_m=arrays["van_position_m"])
+    np.savez(tmp_path / "bad.npz", **arrays, truck_position_m=arrays["vehicle_position_m"])
     with pytest.raises(HbexuInputError, match=r"unknown array\(s\) \['truck_position_m'\]"):
         load_motion(tmp_path / "bad.npz")
 
@@ -93,7 +93,7 @@ def test_van_is_drawn_and_drives_towards_the_body(tmp_path, subject):
         assert skin_mask(image).sum() > 20, f"frame {number}: no skin pixels, the body is not visible"
     # seen from +y (the side the body faces) the direction of travel +x runs to the image's left
     info = json.loads((tmp_path / "render_info.json").read_text())
-    assert info["van"] and info["viewer_side_y"] == 1.0
+    assert info["vehicle"] == "flat_front_van" and info["viewer_side_y"] == 1.0
     columns = [np.nonzero(mask)[1] for mask in masks]
     fronts = [cols.min() for cols in columns]
     # 1.15 m of travel in a scene about 4 m wide
@@ -105,9 +105,9 @@ def test_van_is_drawn_and_drives_towards_the_body(tmp_path, subject):
 
 
 def test_van_colours_follow_the_palette(tmp_path, subject):
-    green = VanPalette(paint=(0.1, 0.7, 0.2, 1.0))
+    green = VehiclePalette(paint=(0.1, 0.7, 0.2, 1.0))
     result = render_motion(approach_motion(subject, 2), tmp_path, view="iso", width=WIDTH, height=HEIGHT,
-                           backend="raytracer", gif=False, mp4=False, van_palette=green)
+                           backend="raytracer", gif=False, mp4=False, vehicle_palette=green)
     image = read(result.paths[-1])
     assert van_paint_mask(image).mean() < 0.002
     r, g, b = image[..., 0], image[..., 1], image[..., 2]
@@ -138,9 +138,9 @@ def test_key_frames_show_the_pose_at_their_time(tmp_path, subject):
     assert first.mean() > 0.05 and last.mean() > 0.05
     assert key_frame_name(0.0842, "iso") == "key_t0.0842s_iso.png"
     # between two stored samples the van is between its two stored positions (interpolated, not the nearest)
-    between = motion.at_times([0.041]).van_position_m[0, 0]
-    assert motion.van_position_m[2, 0] < between < motion.van_position_m[3, 0]
-    assert between == pytest.approx(np.interp(0.041, motion.time_s, motion.van_position_m[:, 0]))
+    between = motion.at_times([0.041]).vehicle_position_m[0, 0]
+    assert motion.vehicle_position_m[2, 0] < between < motion.vehicle_position_m[3, 0]
+    assert between == pytest.approx(np.interp(0.041, motion.time_s, motion.vehicle_position_m[:, 0]))
     # one fixed camera: the van drives towards the body (to the left, seen from +y) from still to still
     assert np.nonzero(last)[1].min() < np.nonzero(first)[1].min() - 0.15 * WIDTH
 
@@ -169,10 +169,10 @@ def test_simulated_result_renders_key_frames_from_the_command_line(tmp_path, cap
     run = tmp_path / "run"
     assert main(["simulate", "pedestrian-van", "--end-time", "0.05", "--quiet", "--out", str(run)]) == 0
     motion = load_motion(run)
-    assert motion.has_van and motion.van_position_m.shape == (motion.frame_count, 3)
+    assert motion.has_vehicle and motion.vehicle_position_m.shape == (motion.frame_count, 3)
     # the van drives in +x and stays on its line
-    assert motion.van_position_m[-1, 0] > motion.van_position_m[0, 0] + 0.3
-    assert np.abs(motion.van_position_m[:, 1:]).max() < 1e-3
+    assert motion.vehicle_position_m[-1, 0] > motion.vehicle_position_m[0, 0] + 0.3
+    assert np.abs(motion.vehicle_position_m[:, 1:]).max() < 1e-3
     out = tmp_path / "keys"
     assert main(["render", "--out", str(out), "--motion", str(run), "--at", "0", "0.03", "--view", "all",
                  "--width", "160", "--height", "120", "--backend", "raytracer"]) == 0

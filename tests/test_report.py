@@ -35,7 +35,7 @@ REQUIRED_KEYS = (
     "head_impact_speed_m_s", "head_contact_force_peak_N", "unit_plausibility_deformation_estimate_m",
     "calibrated_parameters.windscreen_frame_stiffness_N_per_m.value", "calibrated_parameters.initial_gap_m.low",
     "calibrated_parameters.initial_gap_m.high", "convergence.peak_change_relative", "convergence.peak_cfc1000_g.1",
-    "wall_time_s", "real_time_factor", "configuration.van.speed_kmh", "configuration.solver.time_step_s",
+    "wall_time_s", "real_time_factor", "configuration.vehicle.speed_kmh", "configuration.solver.time_step_s",
     "calibration.fit.peak_residual_relative", "literature_checks.rows.0.hbexu", "sensitivity.initial_gap_m.step",
 )
 VALUE_SPAN = re.compile(r'<span class="v" data-key="([^"]+)" data-scale="([^"]+)">([^<]*)</span>')

@@ -109,7 +109,7 @@ def test_the_references_are_drawn_for_the_validation_case_only(data):
     labels = [t.get_text() for legend in legends(drawn("head_acceleration", data)) for t in legend.get_texts()]
     assert any(label.startswith("experiment") for label in labels)
     results = json.loads(json.dumps(dict(data.results)))
-    results["configuration"]["van"]["speed_kmh"] = 40.0
+    results["configuration"]["vehicle"]["speed_kmh"] = 40.0
     faster = dataclasses.replace(data, results=MappingProxyType(results))
     labels = [t.get_text() for legend in legends(drawn("head_acceleration", faster)) for t in legend.get_texts()]
     assert not any(label.startswith(("experiment", "paper")) for label in labels), labels

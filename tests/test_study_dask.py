@@ -43,7 +43,7 @@ def test_cluster_results_equal_serial_runs(speeds_run):
     assert summary.total == 3 and len(summary.computed) == 3 and not summary.failed
     for case in study.cases:
         stored = json.loads(case_path(out, case.case_id).read_text())
-        assert stored["case"] == {"id": case.case_id, "values": {"speed_kmh": case.config.van.speed_kmh}}
+        assert stored["case"] == {"id": case.case_id, "values": {"speed_kmh": case.config.vehicle.speed_kmh}}
         serial = json.loads(json.dumps(run_pedestrian_van_case(case.configuration)))  # as stored: JSON values
         assert without_timing(stored) == without_timing(serial)
     # the head peak grows with the speed (physics, not only bookkeeping)
@@ -110,7 +110,7 @@ def test_a_failing_case_is_recorded_and_the_others_finish(tmp_path, monkeypatch)
     healthy = impact.simulate_pedestrian_van
 
     def simulate(config, *args, **kwargs):
-        if config.van.speed_kmh != 34:
+        if config.vehicle.speed_kmh != 34:
             return healthy(config, *args, **kwargs)
         with energy_pumping_joints(config):
             return healthy(config, *args, **kwargs)

@@ -25,18 +25,18 @@ def test_the_smallest_study_file_of_the_issue(tmp_path):
     path.write_text('[scenario]\nname = "pedestrian-van"\n[vary]\nspeed_kmh = [20, 28, 36]\n')
     loaded = load_study(path)
     assert loaded.method == "grid"
-    assert [p.path for p in loaded.parameters] == ["van.speed_kmh"]
+    assert [p.path for p in loaded.parameters] == ["vehicle.speed_kmh"]
     assert [dict(c.values)["speed_kmh"] for c in loaded.cases] == [20.0, 28.0, 36.0]
-    assert [c.config.van.speed_kmh for c in loaded.cases] == [20.0, 28.0, 36.0]
+    assert [c.config.vehicle.speed_kmh for c in loaded.cases] == [20.0, 28.0, 36.0]
 
 
 def test_dotted_names_written_either_way_in_toml(tmp_path):
     path = tmp_path / "study.toml"
-    path.write_text('[scenario]\nname = "pedestrian-van"\n[vary]\nvan.speed_kmh = [20, 30]\n'
+    path.write_text('[scenario]\nname = "pedestrian-van"\n[vary]\nvehicle.speed_kmh = [20, 30]\n'
                     '"pedestrian.struck_side" = ["left", "right"]\n')
     loaded = load_study(path)
-    assert [p.name for p in loaded.parameters] == ["van.speed_kmh", "pedestrian.struck_side"]
-    assert {(c.config.van.speed_kmh, c.config.pedestrian.struck_side) for c in loaded.cases} == {
+    assert [p.name for p in loaded.parameters] == ["vehicle.speed_kmh", "pedestrian.struck_side"]
+    assert {(c.config.vehicle.speed_kmh, c.config.pedestrian.struck_side) for c in loaded.cases} == {
         (20.0, "left"), (20.0, "right"), (30.0, "left"), (30.0, "right")}
 
 
@@ -57,7 +57,7 @@ def test_random_sampling_is_seeded_and_within_the_ranges():
     other = study(vary, {"method": "random", "samples": 12, "seed": 8})
     assert [c.case_id for c in first.cases] == [c.case_id for c in again.cases]
     assert [c.case_id for c in first.cases] != [c.case_id for c in other.cases]
-    speeds = [c.config.van.speed_kmh for c in first.cases]
+    speeds = [c.config.vehicle.speed_kmh for c in first.cases]
     assert len(first.cases) == 12 and all(20 <= v <= 40 for v in speeds)
     assert {c.config.pedestrian.stance for c in first.cases} == {"standing", "walking_mid_stance"}
 
@@ -74,13 +74,13 @@ def test_case_ids_are_hashes_of_the_configuration():
     first, second = study({"speed_kmh": [20, 30]}).cases
     assert len(first.case_id) == 16 and first.case_id != second.case_id
     assert first.case_id == case_id("pedestrian-van", first.config.as_dict())
-    assert first.case_id == study({"van.speed_kmh": [20]}).cases[0].case_id  # the name does not matter
+    assert first.case_id == study({"vehicle.speed_kmh": [20]}).cases[0].case_id  # the name does not matter
     assert first.case_id != study({"speed_kmh": [20]}, base={"solver": {"end_time_s": 0.2}}).cases[0].case_id
 
 
 @pytest.mark.parametrize("vary, sampling, message", [
-    ({"speed": [20]}, None, r"unknown parameter 'speed'; allowed: \[.*'speed_kmh'.*dotted.*'van.speed_kmh'"),
-    ({"van.stance": ["standing"]}, None, "unknown parameter 'van.stance'"),
+    ({"speed": [20]}, None, r"unknown parameter 'speed'; allowed: \[.*'speed_kmh'.*dotted.*'vehicle.speed_kmh'"),
+    ({"vehicle.stance": ["standing"]}, None, "unknown parameter 'vehicle.stance'"),
     ({"speed_kmh": [20, 200]}, None, r"speed_kmh = 200.*speed_kmh must be in \[1, 80\] km/h, got 200"),
     ({"struck_side": ["left", "front"]}, None, r"struck_side must be one of \['left', 'right'\], got 'front'"),
     ({"speed_kmh": [20, 20]}, None, "values repeat"),
@@ -91,7 +91,7 @@ def test_case_ids_are_hashes_of_the_configuration():
     ({"speed_kmh": [20]}, {"method": "latin"}, "method must be one of"),
     ({"speed_kmh": [20]}, {"seed": 3}, "random\" only"),
     ({}, None, "names no parameter"),
-    ({"speed_kmh": [20], "van.speed_kmh": [30]}, None, "more than once"),
+    ({"speed_kmh": [20], "vehicle.speed_kmh": [30]}, None, "more than once"),
 ])
 def test_bad_studies_are_rejected_naming_the_value(vary, sampling, message):
     with pytest.raises(HbexuInputError, match=message):
@@ -101,7 +101,7 @@ def test_bad_studies_are_rejected_naming_the_value(vary, sampling, message):
 def test_unknown_tables_and_scenarios_are_rejected(tmp_path):
     with pytest.raises(HbexuInputError, match=r"unknown table\(s\) \['varry'\]"):
         study_from_mapping({"scenario": {"name": "pedestrian-van"}, "varry": {}})
-    with pytest.raises(HbexuInputError, match="name must be one of \\['pedestrian-van'\\], got 'car'"):
+    with pytest.raises(HbexuInputError, match=r"name must be one of \['pedestrian-van', 'pedestrian-vehicle'\], got 'car'"):
         study_from_mapping({"scenario": {"name": "car"}, "vary": {"speed_kmh": [20]}})
     with pytest.raises(HbexuInputError, match="does not exist"):
         load_study(tmp_path / "missing.toml")
@@ -110,17 +110,17 @@ def test_unknown_tables_and_scenarios_are_rejected(tmp_path):
 def test_an_ambiguous_bare_name_lists_the_dotted_ones():
     class TwoSections:  # a configuration whose sections share a key
         def as_dict(self):
-            return {"van": {"mass_kg": 1.0}, "pedestrian": {"mass_kg": 77.0}}
+            return {"vehicle": {"mass_kg": 1.0}, "pedestrian": {"mass_kg": 77.0}}
 
-    with pytest.raises(HbexuInputError, match=r"ambiguous.*\['van.mass_kg', 'pedestrian.mass_kg'\]"):
+    with pytest.raises(HbexuInputError, match=r"ambiguous.*\['vehicle.mass_kg', 'pedestrian.mass_kg'\]"):
         resolve_parameter("mass_kg", TwoSections())
 
 
 def test_the_case_function_records_an_exception_with_its_type():
-    document = run_pedestrian_van_case({"van": {"speed_kmh": 500.0}})
+    document = run_pedestrian_van_case({"vehicle": {"speed_kmh": 500.0}})
     assert document["status"] == "failed" and document["failure_kind"] == "exception"
     assert document["error_type"] == "HbexuInputError" and "got 500.0" in document["error"]
-    assert document["configuration"] == {"van": {"speed_kmh": 500.0}}
+    assert document["configuration"] == {"vehicle": {"speed_kmh": 500.0}}
 
 
 def test_table_csv_round_trip_keeps_ids_as_text(tmp_path):

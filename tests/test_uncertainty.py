@@ -32,7 +32,7 @@ low = {scale_low}
 high = {scale_high}
 source = "test"
 [[parameter]]
-name = "van.windscreen_frame_stiffness_N_per_m"
+name = "vehicle.windscreen_frame_stiffness_N_per_m"
 distribution = "log-uniform"
 low = {stiffness_low}
 high = 1e8
@@ -52,7 +52,7 @@ def wide(executor, tmp_path_factory):
 def test_the_shipped_inputs_name_configuration_entries_with_sources():
     parameters = uncertain_parameters()
     assert len(parameters) >= 12
-    assert {"van.windscreen_frame_stiffness_N_per_m", "van.initial_gap_m", "contact.head_curve_scale",
+    assert {"vehicle.windscreen_frame_stiffness_N_per_m", "vehicle.initial_gap_m", "contact.head_curve_scale",
             "pedestrian.stance"} <= {p.name for p in parameters}
     assert all(p.source.strip() for p in parameters)
     study = uncertainty_study(20, seed=1)
@@ -71,15 +71,15 @@ def test_a_seed_gives_the_same_latin_hypercube():
 
 
 @pytest.mark.parametrize("text, message", [
-    ("[[parameter]]\nname = 'van.nothing'\ndistribution = 'uniform'\nlow = 0\nhigh = 1\nsource = 's'",
-     "unknown parameter 'van.nothing'"),
-    ("[[parameter]]\nname = 'van.speed_kmh'\ndistribution = 'normal'\nlow = 0\nhigh = 1\nsource = 's'",
+    ("[[parameter]]\nname = 'vehicle.nothing'\ndistribution = 'uniform'\nlow = 0\nhigh = 1\nsource = 's'",
+     "unknown parameter 'vehicle.nothing'"),
+    ("[[parameter]]\nname = 'vehicle.speed_kmh'\ndistribution = 'normal'\nlow = 0\nhigh = 1\nsource = 's'",
      "distribution must be one of"),
-    ("[[parameter]]\nname = 'van.speed_kmh'\ndistribution = 'uniform'\nlow = 30\nhigh = 20\nsource = 's'",
+    ("[[parameter]]\nname = 'vehicle.speed_kmh'\ndistribution = 'uniform'\nlow = 30\nhigh = 20\nsource = 's'",
      "needs finite low < high, got low = 30, high = 20"),
-    ("[[parameter]]\nname = 'van.speed_kmh'\ndistribution = 'log-uniform'\nlow = 0\nhigh = 20\nsource = 's'",
+    ("[[parameter]]\nname = 'vehicle.speed_kmh'\ndistribution = 'log-uniform'\nlow = 0\nhigh = 20\nsource = 's'",
      "needs finite low < high > 0"),
-    ("[[parameter]]\nname = 'van.speed_kmh'\ndistribution = 'uniform'\nlow = 20\nhigh = 30", "needs its source"),
+    ("[[parameter]]\nname = 'vehicle.speed_kmh'\ndistribution = 'uniform'\nlow = 20\nhigh = 30", "needs its source"),
     ("[[parameter]]\nname = 'pedestrian.stance'\ndistribution = 'choice'\nvalues = []\nsource = 's'",
      "a choice needs a list of distinct values"),
     ("speed = 3", "expected \\[\\[parameter\\]\\] tables only"),

@@ -4,9 +4,9 @@ Each instant is shown in the pose at that time, interpolated between the stored 
 (:meth:`hbexu.render.motion.Motion.at_times`; a time up to one sample interval outside the stored span is
 shown at the span's end and labelled with that time), in one or more views; the time is stamped on each
 image. By default all stills of a
-view share one fixed camera that shows the body and the van at every chosen instant (the van's travel is
+view share one fixed camera that shows the body and the vehicle at every chosen instant (the vehicle's travel is
 seen against the floor); with ``framing="follow"`` they share one image scale (the largest any instant
-needs) but each is centred on the body and the van of its instant, so that the body is larger. Files are
+needs) but each is centred on the body and the vehicle of its instant, so that the body is larger. Files are
 named ``key_t<time>s_<view>.png`` with the time shown in seconds to 0.1 ms (:func:`key_frame_name`), next
 to ``key_frames.json``.
 """
@@ -22,13 +22,14 @@ from numpy.typing import ArrayLike, NDArray
 
 from hbexu.errors import HbexuInputError
 from hbexu.geometry.graphics import Palette
-from hbexu.geometry.van_graphics import VanPalette
+from hbexu.geometry.vehicle_graphics import VehiclePalette
 from hbexu.render.camera import Camera, fit_camera
 from hbexu.render.motion import Motion, load_motion
 from hbexu.render.renderer import OffscreenRenderer
 from hbexu.render.overlay import time_label
 from hbexu.render.scene import RenderResult, capture, motion_job, motion_stage, view_names, write_info
 from hbexu.subject import Subject
+from hbexu.vehicles.catalog import SEED_VEHICLE
 
 KEY_FRAMES_INFO = "key_frames.json"
 FRAMINGS: tuple[str, ...] = ("fixed", "follow")
@@ -64,14 +65,14 @@ def render_key_frames_result(source: Motion | Path | str, out_dir: Path | str,
                              times_s: Sequence[float] | None = None, *, view: str = "side", width: int = 1024,
                              height: int = 768, subject: Subject | None = None, contact: bool = False,
                              backend: str = "auto", palette: Palette | None = None,
-                             van_palette: VanPalette | None = None, viewer_side_y: float | None = None,
+                             vehicle_palette: VehiclePalette | None = None, viewer_side_y: float | None = None,
                              framing: str = "fixed") -> RenderResult:
     """Render PNG stills of a motion at chosen instants; returns the files and the rendering path used.
 
     Parameters
     ----------
     source : Motion or path
-        The motion, or a ``poses.npz`` file or a result folder holding one (with or without a van track).
+        The motion, or a ``poses.npz`` file or a result folder holding one (with or without a vehicle track).
     out_dir : path
         Folder for the images (:func:`key_frame_name`) and ``key_frames.json``; created if needed.
     times_s : sequence of float, optional
@@ -87,8 +88,8 @@ def render_key_frames_result(source: Motion | Path | str, out_dir: Path | str,
         Draw the contact spheres.
     backend : str
         ``"auto"``, ``"opengl"`` or ``"raytracer"`` (see :mod:`hbexu.render.renderer`).
-    palette, van_palette : optional
-        Colours of the body and floor, and of the van.
+    palette, vehicle_palette : optional
+        Colours of the body and floor, and of the vehicle.
     viewer_side_y : float, optional
         -1 or +1: global y side of the side and iso cameras; by default
         :func:`hbexu.render.scene.motion_viewer_side_y`.
@@ -116,7 +117,7 @@ def render_key_frames_result(source: Motion | Path | str, out_dir: Path | str,
     motion = motion.at_times(shown[order])  # sample k of this motion is the instant order[k]
     indices = np.argsort(order)
     subject, side, settings, folder = motion_job(motion, subject, viewer_side_y, width, height, backend, out_dir)
-    stage = motion_stage(motion, indices, subject=subject, contact=contact, palette=palette, van_palette=van_palette)
+    stage = motion_stage(motion, indices, subject=subject, contact=contact, palette=palette, vehicle_palette=vehicle_palette)
     cameras: dict[tuple[int, str], Camera] = {}
     points = {int(i): stage.framing_points_m(motion, int(i)) for i in indices}
     for name in views:
@@ -142,7 +143,7 @@ def render_key_frames_result(source: Motion | Path | str, out_dir: Path | str,
     info = {"images": [p.name for p in paths], "requested_times_s": [float(t) for t in times_s],
             "shown_times_s": [float(motion.time_s[i]) for i in indices], "views": list(views),
             "poses": "interpolated between the stored samples (positions linear, rotations slerp)",
-            "viewer_side_y": side, "framing": framing, "van": motion.has_van, "backend": backend_used,
+            "viewer_side_y": side, "framing": framing, "vehicle": (motion.vehicle or SEED_VEHICLE) if motion.has_vehicle else None, "backend": backend_used,
             "description": description, "seconds_per_image": mean, "subject": subject.name, "width": width,
             "height": height, "contact": contact}
     write_info(folder, info, KEY_FRAMES_INFO)
@@ -152,7 +153,7 @@ def render_key_frames_result(source: Motion | Path | str, out_dir: Path | str,
 def render_key_frames(source: Motion | Path | str, out_dir: Path | str, times_s: Sequence[float] | None = None, *,
                       view: str = "side", width: int = 1024, height: int = 768, subject: Subject | None = None,
                       contact: bool = False, backend: str = "auto", palette: Palette | None = None,
-                      van_palette: VanPalette | None = None, viewer_side_y: float | None = None,
+                      vehicle_palette: VehiclePalette | None = None, viewer_side_y: float | None = None,
                       framing: str = "fixed") -> list[Path]:
     """Render PNG stills of a motion at chosen instants; returns the image paths, ordered by instant then view.
 
@@ -160,5 +161,5 @@ def render_key_frames(source: Motion | Path | str, out_dir: Path | str, times_s:
     """
     return list(render_key_frames_result(source, out_dir, times_s, view=view, width=width, height=height,
                                          subject=subject, contact=contact, backend=backend, palette=palette,
-                                         van_palette=van_palette, viewer_side_y=viewer_side_y,
+                                         vehicle_palette=vehicle_palette, viewer_side_y=viewer_side_y,
                                          framing=framing).paths)

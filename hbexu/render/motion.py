@@ -6,10 +6,12 @@
 - ``<segment>_position_m`` : (N, 3) float, global position of the segment CG (the frame origin), m;
 - ``<segment>_rotation`` : (N, 3, 3) float, rotation matrix from the segment frame to the global frame;
 - optionally ``stature_m`` and ``mass_kg`` : scalars, the subject the motion belongs to;
-- optionally ``van_position_m`` : (N, 3) float, global position of the van's reference point (the van
-  frame origin: on the road below the foremost bumper point), m. The van does not rotate: its frame axes
-  are the global axes (x direction of travel, y left, z up), so this track places its whole mesh
-  (:func:`hbexu.scenarios.van.van_mesh`).
+- optionally ``vehicle_position_m`` : (N, 3) float, global position of the vehicle's reference point (the
+  vehicle frame origin: on the road below the foremost bumper point), m. The vehicle does not rotate: its
+  frame axes are the global axes (x direction of travel, y left, z up), so this track places its whole mesh
+  (:func:`hbexu.vehicles.mesh.vehicle_mesh`);
+- optionally ``vehicle`` : a string, which vehicle that is (a shipped name or a vehicle file; without it,
+  the seed's flat-front van).
 
 for every segment of :data:`hbexu.SEGMENT_NAMES` (global frame: z up; the standing subject faces +x).
 
@@ -34,10 +36,11 @@ from hbexu.errors import HbexuInputError
 from hbexu.kinematics import SegmentPose
 
 POSES_FILE = "poses.npz"
-VAN_TRACK = "van_position_m"
+VEHICLE_TRACK = "vehicle_position_m"
+VEHICLE_NAME = "vehicle"
 SCALARS = ("stature_m", "mass_kg")
 ROTATION_TOLERANCE = 1e-3
-#: the furthest a segment or the van may be from the global origin, m
+#: the furthest a segment or the vehicle may be from the global origin, m
 MAX_POSITION_M = 1.0e4
 #: the furthest a segment CG may be from the pelvis CG (about 1.2 m in the tallest subject), m
 MAX_SEGMENT_SPREAD_M = 5.0
@@ -63,8 +66,8 @@ class Motion:
         Rotation matrix (segment frame to global frame) of each segment.
     stature_m, mass_kg : float or None
         The subject the motion belongs to, when known (m, kg).
-    van_position_m : (N, 3) float or None
-        Global position of the van frame origin (road level below the foremost bumper point; van axes =
+    vehicle_position_m : (N, 3) float or None
+        Global position of the vehicle frame origin (road level below the foremost bumper point; its axes =
         global axes) at each sample, m; None for a motion without a vehicle.
     """
 
@@ -73,7 +76,8 @@ class Motion:
     rotations: Mapping[str, NDArray[np.float64]] = field(repr=False)
     stature_m: float | None = None
     mass_kg: float | None = None
-    van_position_m: NDArray[np.float64] | None = field(default=None, repr=False)
+    vehicle_position_m: NDArray[np.float64] | None = field(default=None, repr=False)
+    vehicle: str | None = None
 
     def __post_init__(self) -> None:
         time = _readonly(self.time_s).reshape(-1)
@@ -117,25 +121,25 @@ class Motion:
             value = getattr(self, name)
             if value is not None and not (np.isfinite(value) and value > 0.0):
                 raise HbexuInputError(f"motion {name} must be > 0 or None, got {value}")
-        if self.van_position_m is not None:
-            van = _readonly(self.van_position_m)
+        if self.vehicle_position_m is not None:
+            van = _readonly(self.vehicle_position_m)
             if van.shape != (count, 3):
-                raise HbexuInputError(f"motion van_position_m must have shape ({count}, 3) (one global position "
+                raise HbexuInputError(f"motion vehicle_position_m must have shape ({count}, 3) (one global position "
                                       f"per sample, m), got {van.shape}")
             bad = np.flatnonzero(~np.all(np.isfinite(van), axis=1))
             if bad.size:
-                raise HbexuInputError(f"motion van_position_m must be finite, got {van[bad[0]].tolist()} at "
+                raise HbexuInputError(f"motion vehicle_position_m must be finite, got {van[bad[0]].tolist()} at "
                                       f"sample {int(bad[0])} ({bad.size} non-finite sample(s))")
             far = np.flatnonzero(np.abs(van).max(axis=1) > MAX_POSITION_M)
             if far.size:
-                raise HbexuInputError(f"motion van_position_m is {van[far[0]].tolist()} m at sample {int(far[0])}, "
+                raise HbexuInputError(f"motion vehicle_position_m is {van[far[0]].tolist()} m at sample {int(far[0])}, "
                                       f"beyond {MAX_POSITION_M:g} m from the origin")
-            object.__setattr__(self, "van_position_m", van)
+            object.__setattr__(self, "vehicle_position_m", van)
 
     @property
-    def has_van(self) -> bool:
-        """Whether the motion carries a van track (``van_position_m``)."""
-        return self.van_position_m is not None
+    def has_vehicle(self) -> bool:
+        """Whether the motion carries a vehicle track (``vehicle_position_m``)."""
+        return self.vehicle_position_m is not None
 
     @property
     def frame_count(self) -> int:
@@ -143,7 +147,7 @@ class Motion:
         return int(self.time_s.size)
 
     def at_times(self, times_s: ArrayLike) -> "Motion":
-        """The motion at the given times (s, within the stored span): positions (and the van track) linearly
+        """The motion at the given times (s, within the stored span): positions (and the vehicle track) linearly
         interpolated between the two stored samples around each time, rotations by spherical linear
         interpolation (slerp); a time equal to a sample time gives that sample exactly.
 
@@ -167,7 +171,7 @@ class Motion:
             index = np.zeros(wanted.size, dtype=int)
             return Motion(wanted, {n: p[index] for n, p in self.positions_m.items()},
                           {n: r[index] for n, r in self.rotations.items()}, self.stature_m, self.mass_kg,
-                          None if self.van_position_m is None else self.van_position_m[index])
+                          None if self.vehicle_position_m is None else self.vehicle_position_m[index], self.vehicle)
 
         def linear(values: NDArray[np.float64]) -> NDArray[np.float64]:
             return np.column_stack([np.interp(wanted, self.time_s, values[:, k]) for k in range(values.shape[1])])
@@ -175,8 +179,8 @@ class Motion:
         positions = {name: linear(values) for name, values in self.positions_m.items()}
         rotations = {name: Slerp(self.time_s, Rotation.from_matrix(values))(wanted).as_matrix()
                      for name, values in self.rotations.items()}
-        van = None if self.van_position_m is None else linear(self.van_position_m)
-        return Motion(wanted, positions, rotations, self.stature_m, self.mass_kg, van)
+        track = None if self.vehicle_position_m is None else linear(self.vehicle_position_m)
+        return Motion(wanted, positions, rotations, self.stature_m, self.mass_kg, track, self.vehicle)
 
     def poses(self, index: int) -> dict[str, SegmentPose]:
         """Segment poses of sample ``index``."""
@@ -188,10 +192,11 @@ class Motion:
 
 def motion_from_poses(time_s: ArrayLike, poses: Sequence[Mapping[str, SegmentPose]], *,
                       stature_m: float | None = None, mass_kg: float | None = None,
-                      van_position_m: ArrayLike | None = None) -> Motion:
+                      vehicle_position_m: ArrayLike | None = None, vehicle: str | None = None) -> Motion:
     """A motion from one pose mapping (segment -> :class:`SegmentPose`) per sample time.
 
-    ``van_position_m`` (N, 3), m, is the optional van track (global position of the van frame origin).
+    ``vehicle_position_m`` (N, 3), m, is the optional vehicle track (global position of the vehicle frame
+    origin) and ``vehicle`` which vehicle it is (a shipped name or a vehicle file).
     """
     if not poses:
         raise HbexuInputError("motion_from_poses needs at least one pose sample")
@@ -200,8 +205,8 @@ def motion_from_poses(time_s: ArrayLike, poses: Sequence[Mapping[str, SegmentPos
         raise HbexuInputError(f"pose samples lack segment(s) {sorted(set(missing))}")
     positions = {n: np.array([p[n].position_m for p in poses]) for n in SEGMENT_NAMES}
     rotations = {n: np.array([p[n].rotation for p in poses]) for n in SEGMENT_NAMES}
-    van = None if van_position_m is None else np.asarray(van_position_m, dtype=float)
-    return Motion(np.asarray(time_s, dtype=float), positions, rotations, stature_m, mass_kg, van)
+    track = None if vehicle_position_m is None else np.asarray(vehicle_position_m, dtype=float)
+    return Motion(np.asarray(time_s, dtype=float), positions, rotations, stature_m, mass_kg, track, vehicle)
 
 
 def save_motion(path: Path | str, motion: Motion) -> Path:
@@ -214,8 +219,10 @@ def save_motion(path: Path | str, motion: Motion) -> Path:
         arrays["stature_m"] = np.array(motion.stature_m)
     if motion.mass_kg is not None:
         arrays["mass_kg"] = np.array(motion.mass_kg)
-    if motion.van_position_m is not None:
-        arrays[VAN_TRACK] = np.asarray(motion.van_position_m)
+    if motion.vehicle_position_m is not None:
+        arrays[VEHICLE_TRACK] = np.asarray(motion.vehicle_position_m)
+    if motion.vehicle is not None:
+        arrays[VEHICLE_NAME] = np.array(motion.vehicle)
     import io
 
     from hbexu.files import atomic_write_bytes, output_file
@@ -261,7 +268,7 @@ def load_motion(path: Path | str, allow_failed: bool = False) -> Motion:
     missing = sorted(needed - keys)
     if missing:
         raise HbexuInputError(f"{source}: missing array(s) {missing[:4]}{' ...' if len(missing) > 4 else ''}")
-    optional = {"time_s", VAN_TRACK, *SCALARS}
+    optional = {"time_s", VEHICLE_TRACK, VEHICLE_NAME, *SCALARS}
     unknown = sorted(keys - needed - optional)
     if unknown:
         raise HbexuInputError(f"{source}: unknown array(s) {unknown}; allowed besides the segment arrays: "
@@ -273,9 +280,14 @@ def load_motion(path: Path | str, allow_failed: bool = False) -> Motion:
                 raise HbexuInputError(f"{source}: {name} must be a number, got {data[name].dtype} of shape "
                                       f"{data[name].shape}")
             scalars[name] = float(data[name])
-    van = data[VAN_TRACK] if VAN_TRACK in keys else None
+    track = data[VEHICLE_TRACK] if VEHICLE_TRACK in keys else None
+    vehicle = None
+    if VEHICLE_NAME in keys:
+        if data[VEHICLE_NAME].size != 1 or data[VEHICLE_NAME].dtype.kind != "U":
+            raise HbexuInputError(f"{source}: {VEHICLE_NAME} must be a string, got {data[VEHICLE_NAME].dtype}")
+        vehicle = str(data[VEHICLE_NAME])
     try:
         return Motion(data["time_s"], {n: data[f"{n}_position_m"] for n in SEGMENT_NAMES},
-                      {n: data[f"{n}_rotation"] for n in SEGMENT_NAMES}, van_position_m=van, **scalars)
+                      {n: data[f"{n}_rotation"] for n in SEGMENT_NAMES}, vehicle_position_m=track, vehicle=vehicle, **scalars)
     except (HbexuInputError, ValueError, TypeError) as error:
         raise HbexuInputError(f"{source}: {error}") from None

@@ -5,8 +5,8 @@ segment meshes (and on request the contact spheres) with
 :func:`hbexu.geometry.graphics.attach_segment_graphics`, add a floor, and render it with
 :class:`hbexu.render.renderer.OffscreenRenderer`. A motion is shown by writing each frame's segment poses
 into the node coordinates of that system (Exudyn's current and visualization configurations). A motion
-with a van track also shows the van (:mod:`hbexu.geometry.van_graphics`), moved to its position in
-every frame; its camera then frames the body and the van front over the whole motion.
+with a vehicle track also shows its vehicle (:mod:`hbexu.geometry.vehicle_graphics`), moved to its position
+in every frame; its camera then frames the body and the vehicle front over the whole motion.
 """
 
 from __future__ import annotations
@@ -27,8 +27,8 @@ from hbexu.errors import HbexuInputError
 from hbexu.files import atomic_write_bytes, output_dir
 from hbexu.geometry.graphics import Palette, add_floor_graphics, attach_segment_graphics
 from hbexu.geometry.meshes import segment_meshes
-from hbexu.geometry.van_graphics import (VanPalette, add_road_graphics, add_van_graphics, place_van_graphics,
-                                         van_framing_points)
+from hbexu.geometry.vehicle_graphics import (VehiclePalette, add_road_graphics, add_vehicle_graphics,
+                                             place_vehicle_graphics, vehicle_framing_points)
 from hbexu.kinematics import SegmentPose
 from hbexu.posture import Posture, standing
 from hbexu.render.camera import VIEW_NAMES, Camera, fit_camera
@@ -36,14 +36,16 @@ from hbexu.render.motion import Motion
 from hbexu.render.overlay import annotate, time_label
 from hbexu.render.renderer import OffscreenRenderer, RenderSettings, save_png
 from hbexu.subject import Subject, make_subject
+from hbexu.vehicles.catalog import SEED_VEHICLE, load_vehicle
+from hbexu.vehicles.profile import VehicleGeometry
 
 INFO_FILE = "render_info.json"
 FLOOR_MARGIN_M = 0.8
 FLOOR_TILE_M = 0.5
 #: at most this many floor tiles along a side (larger floors get larger tiles; the scene stays small)
 MAX_FLOOR_TILES = 200
-#: floor margin around the body and the van of a vehicle motion (the iso view sees far around it), m
-VAN_FLOOR_MARGIN_M = 2.5
+#: floor margin around the body and the vehicle of a vehicle motion (the iso view sees far around it), m
+VEHICLE_FLOOR_MARGIN_M = 2.5
 #: a view of a posture shows at least this share of the body height above and below its centre, so that a
 #: view along the body (top) shows it whole with the floor, scale bar and axes around it
 MIN_VIEW_SHARE = 0.38
@@ -86,21 +88,21 @@ class RenderScene:
         The body model in the system.
     sample_points_local : Mapping[str, (K, 3) float]
         A subset of each segment mesh's vertices (segment frame, m), to fit cameras to the body.
-    van_item : Exudyn object index or None
-        The ground object carrying the van graphics, when the scene shows a van.
+    vehicle_item : Exudyn object index or None
+        The ground object carrying the vehicle graphics, when the scene shows a vehicle.
     """
 
     system_container: Any = field(repr=False)
     mbs: Any = field(repr=False)
     model: Any = field(repr=False)
     sample_points_local: Mapping[str, NDArray[np.float64]] = field(repr=False)
-    van_item: Any = field(default=None, repr=False)
+    vehicle_item: Any = field(default=None, repr=False)
 
-    def set_van_position(self, position_m: NDArray[np.float64]) -> None:
-        """Move the van frame origin to a global position (m, shape (3,)); the scene must show a van."""
-        if self.van_item is None:
-            raise HbexuInputError("this render scene has no van (build it with van=True)")
-        place_van_graphics(self.mbs, self.van_item, position_m)
+    def set_vehicle_position(self, position_m: NDArray[np.float64]) -> None:
+        """Move the vehicle frame origin to a global position (m, shape (3,)); the scene must show a vehicle."""
+        if self.vehicle_item is None:
+            raise HbexuInputError("this render scene has no vehicle (build it with a vehicle)")
+        place_vehicle_graphics(self.mbs, self.vehicle_item, position_m)
 
     def body_points_m(self, poses: Mapping[str, SegmentPose]) -> NDArray[np.float64]:
         """Global positions of the sample points for segment poses, shape (M, 3), m."""
@@ -132,13 +134,13 @@ class RenderScene:
 
 def build_render_scene(subject: Subject, posture: Posture | None = None, *, contact: bool = False,
                        palette: Palette | None = None, floor_centre_m: tuple[float, float] = (0.0, 0.0),
-                       floor_size_m: float = 3.0, van: bool = False,
-                       van_palette: VanPalette | None = None) -> RenderScene:
+                       floor_size_m: float = 3.0, vehicle: VehicleGeometry | None = None,
+                       vehicle_palette: VehiclePalette | None = None) -> RenderScene:
     """An assembled Exudyn system with the subject's body graphics and a floor, for rendering only.
 
-    ``floor_centre_m`` (global x, y, m) and ``floor_size_m`` (m) place the checkerboard floor; ``van`` adds
-    the shipped van (:func:`hbexu.scenarios.van.load_van`), placed with :meth:`RenderScene.set_van_position`,
-    and a road slab under the floor.
+    ``floor_centre_m`` (global x, y, m) and ``floor_size_m`` (m) place the checkerboard floor; ``vehicle``
+    (:func:`hbexu.vehicles.catalog.load_vehicle`) adds that vehicle, placed with
+    :meth:`RenderScene.set_vehicle_position`, and a road slab under the floor.
     """
     import exudyn as exu
 
@@ -150,13 +152,13 @@ def build_render_scene(subject: Subject, posture: Posture | None = None, *, cont
     attach_segment_graphics(mbs, model, contact=contact, palette=palette)
     tiles = min(MAX_FLOOR_TILES, max(2, int(round(floor_size_m / FLOOR_TILE_M))))
     add_floor_graphics(mbs, centre_m=floor_centre_m, size_m=floor_size_m, tiles=tiles, palette=palette)
-    van_item = None
-    if van:
-        add_road_graphics(mbs, centre_m=floor_centre_m, size_m=floor_size_m, palette=van_palette)
-        van_item = add_van_graphics(mbs, palette=van_palette)
+    vehicle_item = None
+    if vehicle is not None:
+        add_road_graphics(mbs, centre_m=floor_centre_m, size_m=floor_size_m, palette=vehicle_palette)
+        vehicle_item = add_vehicle_graphics(mbs, vehicle, palette=vehicle_palette)
     mbs.Assemble()
     samples = {name: np.asarray(mesh.vertices)[::7] for name, mesh in segment_meshes(subject).items()}
-    return RenderScene(container, mbs, model, samples, van_item)
+    return RenderScene(container, mbs, model, samples, vehicle_item)
 
 
 def view_names(view: str) -> tuple[str, ...]:
@@ -292,11 +294,11 @@ def motion_subject(motion: Motion, subject: Subject | None = None) -> Subject:
 def motion_viewer_side_y(motion: Motion) -> float:
     """Side (sign of global y) of the side and iso cameras for a motion (see :func:`fit_camera`).
 
-    With a van, the side the pedestrian's front (pelvis x axis) faces at the first sample, so that the body
-    is seen from the front beside the van's path; without a van, or when the body faces along the path, -1
+    With a vehicle, the side the pedestrian's front (pelvis x axis) faces at the first sample, so that the body
+    is seen from the front beside the vehicle's path; without a vehicle, or when the body faces along the path, -1
     (the standard views).
     """
-    if not motion.has_van:
+    if not motion.has_vehicle:
         return -1.0
     facing_y = float(motion.rotations["pelvis"][0][1, 0])
     return 1.0 if facing_y > 0.5 else -1.0
@@ -309,26 +311,26 @@ class MotionStage:
     Attributes
     ----------
     scene : RenderScene
-        Body (and van, when the motion has one) graphics and a floor under all of it.
-    van_points_local : (K, 3) float
-        Van points to frame (van frame, m); empty without a van.
+        Body (and vehicle, when the motion has one) graphics and a floor under all of it.
+    vehicle_points_local : (K, 3) float
+        Vehicle points to frame (vehicle frame, m); empty without a vehicle.
     """
 
     scene: RenderScene
-    van_points_local: NDArray[np.float64] = field(repr=False)
+    vehicle_points_local: NDArray[np.float64] = field(repr=False)
 
     def framing_points_m(self, motion: Motion, index: int) -> NDArray[np.float64]:
-        """Body sample points and van points of sample ``index``, global, m, shape (M, 3)."""
+        """Body sample points and vehicle points of sample ``index``, global, m, shape (M, 3)."""
         body = self.scene.body_points_m(motion.poses(index))[::3]
-        if motion.van_position_m is None:
+        if motion.vehicle_position_m is None:
             return body
-        return np.vstack([body, self.van_points_local + motion.van_position_m[index]])
+        return np.vstack([body, self.vehicle_points_local + motion.vehicle_position_m[index]])
 
     def show(self, motion: Motion, index: int) -> None:
-        """Put the body (and the van) in the pose of sample ``index``."""
+        """Put the body (and the vehicle) in the pose of sample ``index``."""
         self.scene.set_poses(motion.poses(index))
-        if motion.van_position_m is not None:
-            self.scene.set_van_position(motion.van_position_m[index])
+        if motion.vehicle_position_m is not None:
+            self.scene.set_vehicle_position(motion.vehicle_position_m[index])
 
 
 def motion_job(motion: Motion, subject: Subject | None, viewer_side_y: float | None, width: int, height: int,
@@ -342,45 +344,47 @@ def motion_job(motion: Motion, subject: Subject | None, viewer_side_y: float | N
 
 
 def motion_stage(motion: Motion, indices: NDArray[np.int64], *, subject: Subject, contact: bool = False,
-                 palette: Palette | None = None, van_palette: VanPalette | None = None) -> MotionStage:
-    """Build the scene for the samples ``indices`` of ``motion``: a floor under the body's and the van's path.
-
-    The van points are :func:`hbexu.geometry.van_graphics.van_framing_points` (none without a van).
+                 palette: Palette | None = None, vehicle_palette: VehiclePalette | None = None) -> MotionStage:
+    """Build the scene for the samples ``indices`` of ``motion``: a floor under the body's and the vehicle's
+    path. The vehicle points are :func:`hbexu.geometry.vehicle_graphics.vehicle_framing_points` (none without
+    a vehicle track); the vehicle is the motion's (the seed vehicle when the motion does not say).
     """
     floor_xy = [motion.positions_m[n][indices, :2] for n in motion.positions_m]
-    van_local = np.empty((0, 3))
-    if motion.van_position_m is not None:
-        van_local = van_framing_points()
-        floor_xy += [van_local[:, :2] + motion.van_position_m[i, :2] for i in indices]
+    vehicle_local = np.empty((0, 3))
+    vehicle = None
+    if motion.vehicle_position_m is not None:
+        vehicle = load_vehicle(motion.vehicle or SEED_VEHICLE)
+        vehicle_local = vehicle_framing_points(vehicle)
+        floor_xy += [vehicle_local[:, :2] + motion.vehicle_position_m[i, :2] for i in indices]
     points_xy = np.vstack(floor_xy)
     low, high = points_xy.min(axis=0), points_xy.max(axis=0)
     centre_x, centre_y = (float(v) for v in 0.5 * (low + high))
-    margin = VAN_FLOOR_MARGIN_M if motion.has_van else FLOOR_MARGIN_M
+    margin = VEHICLE_FLOOR_MARGIN_M if motion.has_vehicle else FLOOR_MARGIN_M
     floor_size = float(max(high - low) + 2.0 * margin)
     scene = build_render_scene(subject, contact=contact, palette=palette, floor_centre_m=(centre_x, centre_y),
-                               floor_size_m=floor_size, van=motion.has_van, van_palette=van_palette)
-    return MotionStage(scene, van_local)
+                               floor_size_m=floor_size, vehicle=vehicle, vehicle_palette=vehicle_palette)
+    return MotionStage(scene, vehicle_local)
 
 
 def render_motion(motion: Motion, out_dir: Path | str, *, subject: Subject | None = None, view: str = "iso",
                   width: int = 800, height: int = 600, contact: bool = False, max_frames: int = 60,
                   frame_rate_hz: float = 15.0, backend: str = "auto", gif: bool = True, mp4: bool = True,
-                  palette: Palette | None = None, van_palette: VanPalette | None = None,
+                  palette: Palette | None = None, vehicle_palette: VehiclePalette | None = None,
                   viewer_side_y: float | None = None) -> RenderResult:
     """Render a stored motion as numbered PNG frames plus an animated GIF (and an MP4 when ffmpeg exists).
 
     Parameters
     ----------
     motion : Motion
-        Segment poses over time, optionally with a van track (:func:`hbexu.render.motion.load_motion` reads
-        ``poses.npz``); the van is drawn at its position in every frame.
+        Segment poses over time, optionally with a vehicle track (:func:`hbexu.render.motion.load_motion` reads
+        ``poses.npz``); the vehicle is drawn at its position in every frame.
     out_dir : path
         Folder for ``frame_0000.png``..., ``motion.gif``, ``motion.mp4`` and ``render_info.json``.
     subject : Subject, optional
         The body; by default the motion's stature and mass if stored, else the default subject.
     view : str
         One of ``"front"``, ``"side"``, ``"iso"``, ``"top"``; the camera is fixed and shows the whole motion
-        (with a van: the body and the van front).
+        (with a vehicle: the body and the vehicle front).
     width, height : int
         Frame size, pixels.
     contact : bool
@@ -395,8 +399,8 @@ def render_motion(motion: Motion, out_dir: Path | str, *, subject: Subject | Non
         Write the animated GIF / the MP4 (MP4 needs ``ffmpeg`` on PATH).
     palette : Palette, optional
         Colours of the body and floor.
-    van_palette : VanPalette, optional
-        Colours of the van.
+    vehicle_palette : VehiclePalette, optional
+        Colours of the vehicle.
     viewer_side_y : float, optional
         -1 or +1: global y side of the side and iso cameras; by default :func:`motion_viewer_side_y`.
     """
@@ -406,7 +410,7 @@ def render_motion(motion: Motion, out_dir: Path | str, *, subject: Subject | Non
         raise HbexuInputError(f"frame_rate_hz must be > 0, got {frame_rate_hz}")
     subject, side, settings, folder = motion_job(motion, subject, viewer_side_y, width, height, backend, out_dir)
     indices = frame_indices(motion.time_s, max_frames)
-    stage = motion_stage(motion, indices, subject=subject, contact=contact, palette=palette, van_palette=van_palette)
+    stage = motion_stage(motion, indices, subject=subject, contact=contact, palette=palette, vehicle_palette=vehicle_palette)
     points = np.vstack([stage.framing_points_m(motion, int(i)) for i in indices])
     camera: Camera = fit_camera(view, points, width, height, viewer_side_y=side)
     paths, images, seconds = [], [], []
@@ -431,6 +435,6 @@ def render_motion(motion: Motion, out_dir: Path | str, *, subject: Subject | Non
     write_info(folder, {"frames": [p.name for p in paths], "animations": [p.name for p in animations],
                          "frame_times_s": [float(motion.time_s[i]) for i in indices], "backend": backend_used,
                          "description": description, "seconds_per_image": mean, "subject": subject.name,
-                         "view": view, "viewer_side_y": side, "van": motion.has_van, "width": width,
+                         "view": view, "viewer_side_y": side, "vehicle": (motion.vehicle or SEED_VEHICLE) if motion.has_vehicle else None, "width": width,
                          "height": height, "contact": contact, "frame_rate_hz": frame_rate_hz})
     return RenderResult(tuple(paths + animations), backend_used, description, mean, tuple(animations))

@@ -98,7 +98,7 @@ UNIT_SUFFIXES = ("_N_per_m", "_m_s2", "_m_s", "_kmh", "_kg", "_m", "_s")
 
 
 def parameter_label(name: str) -> str:
-    """A configuration entry in words: ``van.windscreen_frame_stiffness_N_per_m`` -> ``windscreen frame stiffness``."""
+    """A configuration entry in words: ``vehicle.windscreen_frame_stiffness_N_per_m`` -> ``windscreen frame stiffness``."""
     key = name.rsplit(".", 1)[-1]
     for suffix in UNIT_SUFFIXES:
         if key.endswith(suffix):

@@ -58,7 +58,7 @@ def make_figures(data: ReportData) -> tuple[Figure, ...]:
 
 def _subtitle(data: ReportData) -> str:
     configuration = data.get("configuration")
-    return (f"{data.subject.name}, struck on the {data.struck_side} side at {configuration['van']['speed_kmh']:g} km/h "
+    return (f"{data.subject.name}, struck on the {data.struck_side} side at {configuration['vehicle']['speed_kmh']:g} km/h "
             f"by a flat-front van (the validation case of the paper)")
 
 

@@ -115,7 +115,7 @@ class ReportData:
 
 
 def load_report_data(result_dir: str | Path) -> ReportData:
-    """Read a result directory written by ``hbexu simulate pedestrian-van`` for a report.
+    """Read a result directory written by ``hbexu simulate`` (a scenario the report covers) for a report.
 
     Raises
     ------
@@ -124,13 +124,15 @@ def load_report_data(result_dir: str | Path) -> ReportData:
     """
     from hbexu.kinematics import place_on_floor, standing_stature_m
     from hbexu.results import read_results
+    from hbexu.scenarios.registry import get_scenario, scenario_names
     from hbexu.subject import make_subject
     from hbexu.summary import model_summary
 
     directory = Path(result_dir)
     results, channels = read_results(directory, allow_failed=True)  # refused below, with the report's reason
-    if results.get("scenario") != "pedestrian-van":
-        raise HbexuInputError(f"{directory}: the report covers the pedestrian-van scenario, this result is "
+    reported = [name for name in scenario_names() if get_scenario(name).reported]
+    if results.get("scenario") not in reported:
+        raise HbexuInputError(f"{directory}: the report covers the scenarios {reported}, this result is "
                               f"{results.get('scenario')!r}")
     if results.get("status") != "completed":
         raise HbexuInputError(f"{directory}: the run did not complete ({results.get('error', 'no error recorded')}); "

@@ -170,11 +170,11 @@ def head_acceleration_figure(data: ReportData) -> Figure:
     return Figure("head_acceleration", caption + ".", plotted(draw_head_acceleration, data, 3.9))
 
 
-def _van_outline() -> np.ndarray:
-    """Closed side outline of the shipped van front (x, z), van frame, m."""
-    from hbexu.scenarios.van import load_van
+def _vehicle_outline(data: ReportData) -> np.ndarray:
+    """Closed side outline (x, z) of the run's vehicle front, vehicle frame, m."""
+    from hbexu.scenarios.pedestrian_van import ImpactConfig
 
-    profile = load_van().profile_m
+    profile = ImpactConfig.from_mapping(data.get("configuration")).vehicle.geometry().profile_m
     return np.vstack([[profile[0, 0], 0.0], profile, [profile[-1, 0] - 0.25, profile[-1, 1]]])
 
 
@@ -184,9 +184,9 @@ def draw_trajectories(data: ReportData, figure: Any) -> None:
     channels = {n: data.channels[f"{n}_position_relative_to_van"] for n in names}
     instants = data.key_instants()
     path, components = figure.subplots(1, 2, width_ratios=[1.0, 1.25])
-    outline = _van_outline()
+    outline = _vehicle_outline(data)
     path.fill(np.r_[outline[:, 0], outline[-1, 0]], np.r_[outline[:, 1], 0.0], color="#eceff1",
-              ec=VAN_COLOUR, lw=1.0, label="van front (flat-front profile)")
+              ec=VAN_COLOUR, lw=1.0, label=f"vehicle front ({data.get('configuration.vehicle.name')})")
     markers = ("o", "s", "^", "v")
     for name, channel in channels.items():
         xyz = channel.values

@@ -113,8 +113,8 @@ def summary_section(data: ReportData, figures: Mapping[str, Figure]) -> Section:
     intro = Paragraph((
         f"{case}: a standing pedestrian, ", data.value("configuration.pedestrian.stature_m", 1.0, 2, "m"), ", ",
         data.value("configuration.pedestrian.mass_kg", 1.0, 1, "kg"), f", struck on the {data.struck_side} side by a "
-        "flat-front van at ", data.value("configuration.van.speed_kmh", 1.0, 1, "km/h"), " braking at ",
-        data.value("configuration.van.deceleration_m_s2", 1.0, 2, "m/s²"), ". The measured signal is the resultant "
+        "flat-front van at ", data.value("configuration.vehicle.speed_kmh", 1.0, 1, "km/h"), " braking at ",
+        data.value("configuration.vehicle.deceleration_m_s2", 1.0, 2, "m/s²"), ". The measured signal is the resultant "
         "acceleration of the head centre of gravity, read as test data are (CFC 1000, SAE J211-1). Simulated ",
         data.value("configuration.solver.end_time_s", MS, 0, "ms"), " with ", str(data.get("configuration.solver.solver"))
         .replace("_", " "), ", time step ", data.value("configuration.solver.time_step_s", MS, 3, "ms"), "."))
@@ -253,7 +253,7 @@ def _criteria_table(data: ReportData) -> Table:
         ("head contact force, peak", data.value("head_contact_force_peak_N", 1e-3, 2, "kN"), "resultant"),
         ("head deformation, peak", data.value("head_deformation_peak_m", MM, 2, "mm"),
          "the head's loading curve at the peak force"),
-        ("van deformation, peak", data.value("van_deformation_peak_m", MM, 2, "mm"),
+        ("vehicle deformation, peak", data.value("vehicle_deformation_peak_m", MM, 2, "mm"),
          f"peak force / stiffness of the struck van zone ({str(data.get('head_strike_region')).replace('_', ' ')})"),
     ]
     return Table("Head criteria and head impact", ("criterion", "value", "definition"), tuple(rows), wrap=(2,),
@@ -301,7 +301,7 @@ def _plausibility_block(data: ReportData) -> list[Block]:
             ("deformation v² / a if the printed peak is in g", data.value(estimate, MM, 2, "mm")),
             ("deformation v² / a if it were in m/s²", data.value(estimate, MM * G_M_S2, 1, "mm")),
             ("hbexu head deformation (head curve at the peak force)", data.value("head_deformation_peak_m", MM, 2, "mm")),
-            ("hbexu van deformation (peak force / zone stiffness)", data.value("van_deformation_peak_m", MM, 2, "mm")))
+            ("hbexu vehicle deformation (zone curve at the peak force)", data.value("vehicle_deformation_peak_m", MM, 2, "mm")))
     text = ("The paper prints its peaks in g. Stopping the head from the impact speed at the peak deceleration "
             "takes about v² / a of head and vehicle deformation (the order of magnitude; a constant deceleration "
             "would take half of it). A few millimetres fit a rigid head on a stiff structure such as the "
@@ -316,7 +316,7 @@ def _time_origin_paragraph(data: ReportData) -> Paragraph:
                         "sets it: the first sample with a body-van force of 50 N or more, ",
                         _ms(data, "time_zero.simulation_time_s"), " after the start of the simulation. The "
                         "experiment does not say when its clock starts. The fitted gap encodes the assumption that it "
-                        "starts when the van is ", data.value("configuration.van.initial_gap_m", MM, 1, "mm"),
+                        "starts when the van is ", data.value("configuration.vehicle.initial_gap_m", MM, 1, "mm"),
                         " from the body, at the start of the simulation, ",
                         _ms(data, "experiment_time_origin_s", signed=True), " from T0 (experiment_time_origin_s)"]
     if data.references_apply:

@@ -32,7 +32,7 @@ from hbexu.scenarios.impact import head_acceleration_g, reference_values, simula
 from hbexu.scenarios.pedestrian_van import FIT_TABLE, KMH_TO_M_S, ImpactConfig, calibration_table
 
 #: calibrated parameter -> configuration section holding it
-PARAMETER_SECTIONS = {"windscreen_frame_stiffness_N_per_m": "van", "initial_gap_m": "van"}
+PARAMETER_SECTIONS = {"windscreen_frame_stiffness_N_per_m": "vehicle", "initial_gap_m": "vehicle"}
 #: the parameter that sets the time origin (fitted to the peak time, exactly)
 TIME_ORIGIN = "initial_gap_m"
 #: the grid over one peak parameter's range (log scale), and how many times it is refined around its best
@@ -94,7 +94,7 @@ class CalibrationResult:
 
 def gap_for_contact_time(config: ImpactConfig, contact_time_s: float) -> float:
     """The initial gap (m) that the van closes in ``contact_time_s`` (x = v0 t - a t^2 / 2)."""
-    v0, a = config.van.speed_kmh * KMH_TO_M_S, config.van.deceleration_m_s2
+    v0, a = config.vehicle.speed_kmh * KMH_TO_M_S, config.vehicle.deceleration_m_s2
     return float(v0 * contact_time_s - 0.5 * a * contact_time_s**2)
 
 
@@ -132,7 +132,7 @@ def calibrate(config: ImpactConfig, parameters: Sequence[str] = tuple(PARAMETER_
         # first contact falls on the sample grid, which makes the peak jitter by a few tenths of a per cent
         # with the gap): calibrating the shipped model again lands on the shipped values
         entry = table[TIME_ORIGIN]
-        config = config.replace(van={TIME_ORIGIN: 0.5 * (entry["low"] + entry["high"])})
+        config = config.replace(vehicle={TIME_ORIGIN: 0.5 * (entry["low"] + entry["high"])})
     history: list[dict[str, float]] = []
 
     def configured(values: dict[str, float]) -> ImpactConfig:

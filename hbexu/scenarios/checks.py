@@ -23,7 +23,6 @@ import numpy as np
 
 from hbexu.analysis import Channel
 from hbexu.scenarios.time_zero import CONTACT_THRESHOLD_N
-from hbexu.scenarios.van import VanGeometry
 
 #: energy the integration may create, relative to the vehicle's work (plus an absolute floor, J)
 ENERGY_TOLERANCE_RELATIVE = 0.02
@@ -190,7 +189,7 @@ class StrikePoint:
     height_m: float
     wrap_around_distance_m: float
     x_m: float
-    zone_stiffness_N_per_m: float
+    zone_curve: Any
 
     def metrics(self, force_N: float) -> dict[str, Any]:
         """JSON-ready metrics of the head strike at its peak force ``force_N``."""
@@ -199,25 +198,18 @@ class StrikePoint:
         return {"head_strike_region": self.region, "head_strike_height_m": self.height_m,
                 "head_strike_wrap_around_distance_m": self.wrap_around_distance_m,
                 "head_deformation_peak_m": float(segment_curve("head").penetration_at(force_N)),
-                "van_deformation_peak_m": force_N / self.zone_stiffness_N_per_m}
+                "vehicle_deformation_peak_m": float(self.zone_curve.penetration_at(force_N))}
 
 
-def _profile(geometry: VanGeometry) -> np.ndarray:
-    front = geometry.profile_m
-    return np.vstack([front, [[front[0, 0] - geometry.length_m, front[-1, 1]]]])
-
-
-def strike_point(config: Any, centre_relative_to_van_m: np.ndarray) -> StrikePoint:
-    """The point of the van's side profile nearest to a sphere centre (van frame: x along travel, z up).
+def strike_point(config: Any, centre_relative_to_vehicle_m: np.ndarray) -> StrikePoint:
+    """The point of the vehicle's side profile nearest to a sphere centre (vehicle frame: x along travel, z up).
 
     The wrap-around distance is measured as pedestrian test protocols define it: along the front contour
     in the vertical longitudinal plane, from the ground below the foremost point (GTR 9 / Euro NCAP).
     """
-    from hbexu.scenarios.pedestrian_van import van_geometry
-
-    geometry = van_geometry(config)
-    points = _profile(geometry)
-    centre = np.array([centre_relative_to_van_m[0], centre_relative_to_van_m[2]])
+    geometry = config.vehicle.geometry()
+    points = geometry.outline_m()
+    centre = np.array([centre_relative_to_vehicle_m[0], centre_relative_to_vehicle_m[2]])
     best = (np.inf, 0, 0.0)
     for i in range(len(points) - 1):
         a, b = points[i], points[i + 1]
@@ -226,9 +218,8 @@ def strike_point(config: Any, centre_relative_to_van_m: np.ndarray) -> StrikePoi
         if distance < best[0]:
             best = (distance, i, t)
     _, index, t = best
-    a, b = points[index], points[index + 1]
-    point = a + t * (b - a)
+    point = points[index] + t * (points[index + 1] - points[index])
     lengths = np.linalg.norm(np.diff(points, axis=0), axis=1)
-    wad = float(points[0, 1] + lengths[:index].sum() + t * lengths[index])
-    region = geometry.point_regions[index] if index < len(geometry.point_regions) else "roof"
-    return StrikePoint(region, float(point[1]), wad, float(point[0]), geometry.region_stiffness_N_per_m[region])
+    wad = float(points[0, 1] + lengths[:index].sum() + t * lengths[index])  # the roof too, unlike the front's WAD
+    region = geometry.point_regions[index]
+    return StrikePoint(region, float(point[1]), wad, float(point[0]), geometry.zones[region].curve)

@@ -131,7 +131,7 @@ def _collect(mbs: Any, system: ImpactSystem) -> tuple[dict[str, Channel], dict[s
         # the heavy van's own balance gives the contact force on it at the channel rate:
         # m a = contact + braking + guide springs (y, z)
         acceleration_van = values("van_acceleration")
-        on_van = EXPLICIT_VAN_MASS_KG * (acceleration_van + [system.config.van.deceleration_m_s2, 0.0, 0.0]) + \
+        on_van = EXPLICIT_VAN_MASS_KG * (acceleration_van + [system.config.vehicle.deceleration_m_s2, 0.0, 0.0]) + \
             GUIDE_STIFFNESS * van_position * [0.0, 1.0, 1.0] + GUIDE_DAMPING * van_velocity * [0.0, 1.0, 1.0]
         body_vehicle = -on_van - head_vehicle
     else:
@@ -140,6 +140,7 @@ def _collect(mbs: Any, system: ImpactSystem) -> tuple[dict[str, Channel], dict[s
     add("head_vehicle_contact_force_global", "N", head_vehicle)
     add("body_contact_force_global", "N", head_vehicle + body_vehicle)
     add("road_contact_force_global", "N", _resampled(time_s, recorder.time_s, recorder.road_force_N))
+    add("head_road_contact_force_global", "N", _resampled(time_s, recorder.time_s, recorder.head_road_force_N))
     for key in ("kinetic_energy_J", "potential_energy_J"):
         add("body_" + key[:-2], "J", _resampled(time_s, recorder.time_s, getattr(recorder, key))[:, 0])
 
@@ -157,7 +158,8 @@ def _collect(mbs: Any, system: ImpactSystem) -> tuple[dict[str, Channel], dict[s
     for name in system.model.bodies:
         poses[f"{name}_position_m"] = values(f"{name}_position")[kept]
         poses[f"{name}_rotation"] = rotations[name][kept]
-    poses["van_position_m"] = van_position[kept]
+    poses["vehicle_position_m"] = van_position[kept]
+    poses["vehicle"] = np.array(system.config.vehicle.name)
     # the renderer rebuilds the subject from these
     poses["stature_m"] = np.array(system.config.pedestrian.stature_m)
     poses["mass_kg"] = np.array(system.config.pedestrian.mass_kg)
@@ -275,7 +277,7 @@ def solve(mbs: Any, system: ImpactSystem, config: ImpactConfig,
     try:
         info = run(mbs, config.solver, simulation_settings, between=system.recorder,
                    period_s=system.recorder.period_s, events_s=[system.release_time_s],
-                   step_divisor=system.recorder.step_divisor)
+                   step_divisor=system.recorder.step_divisor, done=system.recorder.at_rest)
     except SolverFailure as failure:
         error = str(failure)
     if system.recorder.diverged:
@@ -302,24 +304,45 @@ def simulate_pedestrian_van(config: ImpactConfig, progress: Callable[[str], None
         error = f"physically broken run: {broken}"
     release_system(mbs)  # the post-step recorder and symbolic functions refer back to mbs: free it now
     time_s = channels["head_acceleration_global"].time_s
-    metrics = impact_metrics(config, channels, zero) if error is None else {
-        "time_zero": zero.document(time_s), "time_reached_s": float(time_s[-1]) if time_s.size else 0.0}
+    if error is not None:
+        metrics = {"time_zero": zero.document(time_s), "time_reached_s": float(time_s[-1]) if time_s.size else 0.0}
+    elif config.event.to_rest:
+        metrics = _event_metrics(system, channels, poses, zero)
+    else:
+        metrics = impact_metrics(config, channels, zero)
     metrics.update(checks)
     return ImpactResult(config, channels, poses, metrics, info, error)
 
 
-def result_document(result: ImpactResult, extra: Mapping[str, Any] | None = None) -> dict[str, Any]:
-    """JSON-ready ``results.json`` content of a run."""
+def _event_metrics(system: ImpactSystem, channels: Mapping[str, Channel], poses: Mapping[str, np.ndarray],
+                   zero: TimeZero) -> dict[str, Any]:
+    """A run to rest: the vehicle-impact metrics up to shortly before the head's ground impact, then the
+    event's (:func:`hbexu.scenarios.to_rest.event_metrics`) with the ground impact's head criteria."""
+    from hbexu.scenarios.to_rest import event_metrics, vehicle_phase
+
+    config = system.config
+    metrics = impact_metrics(config, vehicle_phase(channels), zero)
+    watch = system.recorder.rest_watch
+    rest_s = None if watch.rest_time_s is None else watch.rest_time_s - zero.simulation_time_s
+    filtered = head_acceleration_g(channels)[1].resultant()
+    masses = {name: segment.mass_kg for name, segment in system.model.subject.segments.items()}
+    metrics.update(event_metrics(channels, filtered, poses, masses, config.vehicle.geometry(), rest_s))
+    return metrics
+
+
+def result_document(result: ImpactResult, extra: Mapping[str, Any] | None = None,
+                    scenario: str = "pedestrian-van") -> dict[str, Any]:
+    """JSON-ready ``results.json`` content of a run of a pedestrian scenario (its name: ``scenario``)."""
     from hbexu.results import library_versions
 
-    document: dict[str, Any] = {"scenario": "pedestrian-van", "status": "failed" if result.error else "completed"}
+    document: dict[str, Any] = {"scenario": scenario, "status": "failed" if result.error else "completed"}
     if result.error:
         document["error"] = result.error
     document.update(result.metrics)
     if result.info:
         document.update({"wall_time_s": result.info.wall_time_s, "steps": result.info.steps,
                          "steps_per_second": result.info.steps_per_second,
-                         "real_time_factor": result.config.solver.end_time_s / result.info.wall_time_s})
+                         "real_time_factor": result.info.end_time_s / result.info.wall_time_s})
     document["calibrated_parameters"] = calibration_table()
     document["channels"] = channel_metadata(output_channels(result))
     document["calibration"] = calibration_record(result.config)

@@ -190,6 +190,8 @@ def _catalogue(joint_names: tuple[str, ...]) -> dict[str, ChannelInfo]:
                     "head-van pair forces on the head, sampled with the pair switching (1 kHz), interpolated"),
         ChannelInfo("body_contact_force_global", "N", "global", "every van contact force on the body (head included)"),
         ChannelInfo("road_contact_force_global", "N", "global", "every road contact force on the body"),
+        ChannelInfo("head_road_contact_force_global", "N", "global",
+                    "head-road pair forces on the head, sampled with the pair switching (1 kHz), interpolated"),
         ChannelInfo("body_kinetic_energy", "J", "scalar", "kinetic energy of the body (sampled at 1 kHz, interpolated)"),
         ChannelInfo("body_potential_energy", "J", "scalar", "potential energy of the body (sampled at 1 kHz, interpolated)"),
     ]

@@ -25,9 +25,11 @@ from hbexu.errors import HbexuInputError
 from hbexu.geometry.contact import contact_spheres
 from hbexu.posture import POSTURE_NAMES, named_posture
 from hbexu.scenarios.outputs import ACCELEROMETERS, LOAD_CELLS
-from hbexu.scenarios.van import VanGeometry, load_van, van_contact_triangles
 from hbexu.simulation import EXPLICIT_SOLVERS, SolverSettings
 from hbexu.subject import MASS_RANGE_KG, STATURE_RANGE_M, make_subject
+from hbexu.vehicles.catalog import SEED_VEHICLE, load_vehicle
+from hbexu.vehicles.mesh import contact_triangles
+from hbexu.vehicles.profile import VehicleGeometry
 
 KMH_TO_M_S = 1.0 / 3.6
 #: in explicit runs the van is a body this heavy, braked by a mass-proportional load: the pedestrian's
@@ -78,32 +80,64 @@ def _calibrated(name: str) -> float:
     return float(calibration_table()[name]["value"])
 
 
-@dataclass(frozen=True)
-class VanConfig:
-    """The van: speed at t = 0 (km/h), braking deceleration (m/s^2), initial gap between the van front and
-    the nearest body point (m), lateral offset of the van centre line from the pelvis (m), the stiffness
-    of its windscreen frame zone (N/m; the data give only "> 1000 N/mm", so it is calibrated), of the
-    windscreen (N/m), and the height where the frame zone starts on the windscreen (m; defaults:
-    ``van_flat_front.toml``)."""
+#: keys of the vehicle section whose default is the vehicle's own value (None: as its file gives it)
+VEHICLE_OWN_KEYS = ("friction_pedestrian_vehicle", "windscreen_frame_stiffness_N_per_m", "windscreen_stiffness_N_per_m",
+                    "windscreen_frame_from_m")
 
+
+@dataclass(frozen=True)
+class VehicleConfig:
+    """The vehicle: which one (a shipped name, see ``hbexu vehicles``, or a vehicle file), its speed at t = 0
+    (km/h), braking deceleration (m/s^2, until it stops), the initial gap between its front and the nearest
+    body point (m), the lateral offset of its centre line from the pelvis (m), the friction of the body on its
+    front, and, to vary its windscreen zones, their stiffness (N/m; linear) and the height where the frame
+    zone starts (m).
+
+    The last four left unset (None) are the vehicle's own: its file's friction and zones, except the seed
+    van's windscreen frame stiffness, which the data bound only from below and which is calibrated
+    (``pedestrian_van_calibration.toml``) — as is ``initial_gap_m`` for every vehicle."""
+
+    name: str = SEED_VEHICLE
     speed_kmh: float = 28.0
     deceleration_m_s2: float = 0.8
     initial_gap_m: float = field(default_factory=lambda: _calibrated("initial_gap_m"))
     lateral_offset_m: float = 0.0
-    windscreen_frame_stiffness_N_per_m: float = field(
-        default_factory=lambda: _calibrated("windscreen_frame_stiffness_N_per_m"))
-    windscreen_stiffness_N_per_m: float = field(default_factory=lambda: _van_data("windscreen_stiffness_N_per_m"))
-    windscreen_frame_from_m: float = field(default_factory=lambda: _van_data("windscreen_frame_from_m"))
+    friction_pedestrian_vehicle: float | None = None
+    windscreen_frame_stiffness_N_per_m: float | None = None
+    windscreen_stiffness_N_per_m: float | None = None
+    windscreen_frame_from_m: float | None = None
 
     def __post_init__(self) -> None:
+        vehicle = load_vehicle(self.name)
         check_range(self.speed_kmh, 1.0, 80.0, "speed_kmh", "km/h")
         check_range(self.deceleration_m_s2, 0.0, 10.0, "deceleration_m_s2", "m/s^2")
         check_range(self.initial_gap_m, 0.0, 1.0, "initial_gap_m", "m")
         check_range(self.lateral_offset_m, -0.8, 0.8, "lateral_offset_m", "m")
-        check_range(self.windscreen_frame_stiffness_N_per_m, 1e5, 1e9, "windscreen_frame_stiffness_N_per_m", "N/m")
-        check_range(self.windscreen_stiffness_N_per_m, 1e4, 1e8, "windscreen_stiffness_N_per_m", "N/m")
-        low, high = _van_data("windscreen_frame_from_range_m")
-        check_range(self.windscreen_frame_from_m, low, high, "windscreen_frame_from_m", "m")
+        if self.windscreen_frame_stiffness_N_per_m is None and self.name == SEED_VEHICLE:
+            object.__setattr__(self, "windscreen_frame_stiffness_N_per_m",
+                               _calibrated("windscreen_frame_stiffness_N_per_m"))
+        if self.friction_pedestrian_vehicle is None:
+            if vehicle.friction_pedestrian_vehicle is None:
+                raise HbexuInputError(f"vehicle {self.name!r} gives no friction_pedestrian_vehicle: set "
+                                      f"vehicle.friction_pedestrian_vehicle")
+            object.__setattr__(self, "friction_pedestrian_vehicle", vehicle.friction_pedestrian_vehicle)
+        check_range(self.friction_pedestrian_vehicle, 0.0, 1.5, "friction_pedestrian_vehicle")
+        if self.windscreen_frame_stiffness_N_per_m is not None:
+            check_range(self.windscreen_frame_stiffness_N_per_m, 1e5, 1e9, "windscreen_frame_stiffness_N_per_m", "N/m")
+        if self.windscreen_stiffness_N_per_m is not None:
+            check_range(self.windscreen_stiffness_N_per_m, 1e4, 1e8, "windscreen_stiffness_N_per_m", "N/m")
+        if self.windscreen_frame_from_m is not None:
+            _, low, high = vehicle.zone_start_range("windscreen_frame")
+            check_range(self.windscreen_frame_from_m, low, high, "windscreen_frame_from_m", "m")
+
+    def geometry(self) -> VehicleGeometry:
+        """The vehicle's front, with the windscreen zones changed where this configuration sets them (linear at
+        the given stiffness; the frame zone starting at the given height)."""
+        stiffness = {zone: value for zone, value in (("windscreen_frame", self.windscreen_frame_stiffness_N_per_m),
+                                                     ("windscreen", self.windscreen_stiffness_N_per_m))
+                     if value is not None}
+        starts = {} if self.windscreen_frame_from_m is None else {"windscreen_frame": self.windscreen_frame_from_m}
+        return load_vehicle(self.name).with_changes(stiffness, starts)
 
 
 @dataclass(frozen=True)
@@ -122,12 +156,6 @@ class PedestrianConfig:
         check_range(self.mass_kg, *MASS_RANGE_KG, "mass_kg", "kg")
 
 
-def _van_data(key: str) -> Any:
-    from hbexu.scenarios.van import van_defaults
-
-    return van_defaults()[key]
-
-
 def _restitution(key: str) -> float:
     from hbexu.contact.body import body_contact_data
 
@@ -144,7 +172,6 @@ class ContactConfig:
     the vehicle's zones, the road); the coefficients here are what a user or an uncertainty study varies.
     """
 
-    friction_pedestrian_van: float = 0.25
     friction_shoe_road: float = 0.6
     friction_body_road: float = 0.6
     friction_self_contact: float = field(default_factory=lambda: _self_friction())
@@ -163,7 +190,7 @@ class ContactConfig:
         return self.head_curve_scale if segment == "head" else self.body_curve_scale
 
     def __post_init__(self) -> None:
-        for label in ("friction_pedestrian_van", "friction_shoe_road", "friction_body_road", "friction_self_contact"):
+        for label in ("friction_shoe_road", "friction_body_road", "friction_self_contact"):
             check_range(getattr(self, label), 0.0, 1.5, label)
         for label in ("restitution_body_vehicle", "restitution_head_vehicle", "restitution_body_road",
                       "restitution_foot_road", "restitution_self_contact"):
@@ -180,12 +207,22 @@ def _self_friction() -> float:
 
 
 @dataclass(frozen=True)
-class ImpactConfig:
-    """Complete configuration of a pedestrian-van run."""
+class EventConfig:
+    """How far the run goes: with ``to_rest``, until the body is at rest on the road (the vehicle impact, the
+    flight or carry, the ground impact and the slide; ``solver.end_time_s`` is then the longest it may take),
+    otherwise to ``solver.end_time_s``."""
 
-    van: VanConfig = field(default_factory=VanConfig)
+    to_rest: bool = False
+
+
+@dataclass(frozen=True)
+class ImpactConfig:
+    """Complete configuration of a pedestrian-vehicle run (the seed case by default: the flat-front van)."""
+
+    vehicle: VehicleConfig = field(default_factory=VehicleConfig)
     pedestrian: PedestrianConfig = field(default_factory=PedestrianConfig)
     contact: ContactConfig = field(default_factory=ContactConfig)
+    event: EventConfig = field(default_factory=EventConfig)
     solver: SolverSettings = field(default_factory=lambda: SolverSettings(solver=DEFAULT_SOLVER, time_step_s=1e-4))
 
     def __post_init__(self) -> None:
@@ -208,9 +245,9 @@ class ImpactConfig:
 
     @classmethod
     def from_mapping(cls, data: Mapping[str, Any]) -> "ImpactConfig":
-        """Validate a nested mapping (sections van, pedestrian, contact, solver)."""
-        sections = {"van": VanConfig, "pedestrian": PedestrianConfig, "contact": ContactConfig,
-                    "solver": SolverSettings}
+        """Validate a nested mapping (sections vehicle, pedestrian, contact, event, solver)."""
+        sections = {"vehicle": VehicleConfig, "pedestrian": PedestrianConfig, "contact": ContactConfig,
+                    "event": EventConfig, "solver": SolverSettings}
         check_tables(data, sections)
         unknown = sorted(set(data) - set(sections))
         if unknown:
@@ -231,23 +268,54 @@ class ImpactConfig:
         return cls.from_mapping(data)
 
     def replace(self, **sections: Mapping[str, Any]) -> "ImpactConfig":
-        """A copy with some keys of some sections changed, e.g. ``replace(van={"speed_kmh": 36})``."""
+        """A copy with some keys of some sections changed, e.g. ``replace(vehicle={"speed_kmh": 36})``. Another
+        vehicle takes its own values of the keys that default to them (:data:`VEHICLE_OWN_KEYS`) unless given."""
         data = self.as_dict()
         for name, changes in sections.items():
             if name not in data:
                 raise HbexuInputError(f"unknown section {name!r}; allowed: {list(data)}")
+            if name == "vehicle" and changes.get("name", self.vehicle.name) != self.vehicle.name:
+                for key in VEHICLE_OWN_KEYS:
+                    data[name].pop(key)
             data[name].update(changes)
         return ImpactConfig.from_mapping(data)
 
     def as_dict(self) -> dict[str, dict[str, Any]]:
         """Plain nested values (what results store)."""
-        return {"van": asdict(self.van), "pedestrian": asdict(self.pedestrian), "contact": asdict(self.contact),
-                "solver": self.solver.as_dict()}
+        return {"vehicle": asdict(self.vehicle), "pedestrian": asdict(self.pedestrian), "contact": asdict(self.contact),
+                "event": asdict(self.event), "solver": self.solver.as_dict()}
 
     @property
     def formulation(self) -> str:
         """Joint formulation the solver needs: penalty joints for the explicit solver."""
         return "penalty" if self.solver.solver in EXPLICIT_SOLVERS else "constraints"
+
+
+#: what the generic pedestrian-vehicle scenario changes of the defaults: emergency braking (0.7 g, the level
+#: accident reconstruction assumes for a braking car; engineering choice) so that the vehicle stops
+GENERIC_VEHICLE_DEFAULTS = {"vehicle": {"deceleration_m_s2": 7.0}}
+
+
+def scenario_config(scenario: str, mapping: Mapping[str, Any]) -> ImpactConfig:
+    """The configuration of a pedestrian scenario from plain values: ``pedestrian-van`` is the seed case (its
+    vehicle is the flat-front van, the defaults are the validation case's); ``pedestrian-vehicle`` needs a
+    vehicle name (or file) and brakes at :data:`GENERIC_VEHICLE_DEFAULTS` unless configured."""
+    check_tables(mapping, ("vehicle",))
+    vehicle = dict(mapping.get("vehicle", {}))
+    if scenario == "pedestrian-van":
+        if vehicle.get("name", SEED_VEHICLE) != SEED_VEHICLE:
+            raise HbexuInputError(f"pedestrian-van is the seed case with the {SEED_VEHICLE} vehicle, got vehicle "
+                                  f"{vehicle['name']!r}: run other vehicles with hbexu simulate pedestrian-vehicle "
+                                  f"--vehicle NAME")
+        return ImpactConfig.from_mapping(mapping)
+    if "name" not in vehicle:
+        from hbexu.vehicles.catalog import vehicle_names
+
+        raise HbexuInputError(f"pedestrian-vehicle needs a vehicle: --vehicle NAME (shipped: {list(vehicle_names())}) "
+                              f"or a vehicle file, or name = ... in the [vehicle] table of --config")
+    data = {name: dict(values) for name, values in mapping.items()}
+    data["vehicle"] = {**GENERIC_VEHICLE_DEFAULTS["vehicle"], **vehicle}
+    return ImpactConfig.from_mapping(data)
 
 
 @dataclass(frozen=True)
@@ -287,13 +355,6 @@ class ImpactSystem:
     _keep_alive: tuple[Any, ...] = field(repr=False, default=())
 
 
-def van_geometry(config: ImpactConfig) -> VanGeometry:
-    """The van of a configuration: the shipped front with its configured zone stiffnesses and frame start."""
-    return load_van(overrides={"windscreen_frame": config.van.windscreen_frame_stiffness_N_per_m,
-                               "windscreen": config.van.windscreen_stiffness_N_per_m},
-                    zone_starts_m={"windscreen_frame": config.van.windscreen_frame_from_m})
-
-
 def _heading(struck_side: str) -> float:
     """Body heading so that the struck side faces the approaching van (which travels in +x)."""
     return np.pi / 2 if struck_side == "left" else -np.pi / 2
@@ -306,8 +367,8 @@ def _add_van(mbs: Any, config: ImpactConfig, ground_marker: Any, x0: float) -> t
                                       NodePointGround, NodeRigidBodyEP, NodeRigidBodyRotVecLG, ObjectConnectorCoordinate,
                                       ObjectConnectorCoordinateSpringDamper, ObjectJointPrismaticX, ObjectRigidBody)
 
-    v0 = config.van.speed_kmh * KMH_TO_M_S
-    a = config.van.deceleration_m_s2
+    v0 = config.vehicle.speed_kmh * KMH_TO_M_S
+    a = config.vehicle.deceleration_m_s2
     if config.solver.solver == "generalized_alpha":
         # a translational joint to the ground and the imposed displacement along it
         node = mbs.AddNode(NodeRigidBodyEP(name="van_node", referenceCoordinates=[x0, 0, 0, 1, 0, 0, 0],
@@ -373,13 +434,13 @@ def contact_switching(config: ImpactConfig) -> tuple[float, float, float]:
     from hbexu.contact.body import body_contact_data
 
     data = body_contact_data()
-    closing = config.van.speed_kmh * KMH_TO_M_S + 5.0
+    closing = config.vehicle.speed_kmh * KMH_TO_M_S + 5.0
     return max(data.switching_margin_m, 1.5 * closing * data.switching_period_s), data.switching_period_s, closing
 
 
 def release_time_s(config: ImpactConfig) -> float:
     """When the van has closed the initial gap (x = v0 t - a t^2 / 2), s."""
-    v0, a, gap = config.van.speed_kmh * KMH_TO_M_S, config.van.deceleration_m_s2, config.van.initial_gap_m
+    v0, a, gap = config.vehicle.speed_kmh * KMH_TO_M_S, config.vehicle.deceleration_m_s2, config.vehicle.initial_gap_m
     if a == 0:
         return gap / v0
     if v0**2 < 2 * a * gap:
@@ -405,6 +466,7 @@ def build_pedestrian_van(mbs: Any, config: ImpactConfig,
     from hbexu.scenarios.recorder import StepRecorder
     from hbexu.scenarios.road import add_road, add_road_pairs
     from hbexu.scenarios.settling import settle
+    from hbexu.scenarios.to_rest import RestWatch
 
     pedestrian, contact = config.pedestrian, config.contact
     subject = make_subject(pedestrian.stature_m, pedestrian.mass_kg)
@@ -412,13 +474,13 @@ def build_pedestrian_van(mbs: Any, config: ImpactConfig,
     settled = settle(pedestrian.stature_m, pedestrian.mass_kg, pedestrian.stance, config.formulation,
                      config.solver.solver, config.solver.time_step_s, contact.friction_shoe_road,
                      contact.restitution_foot_road, contact.friction_regularisation_m_s)
-    poses, support_rest = settled.placed((0.0, -config.van.lateral_offset_m), _heading(pedestrian.struck_side))
+    poses, support_rest = settled.placed((0.0, -config.vehicle.lateral_offset_m), _heading(pedestrian.struck_side))
     model = build_model(mbs, subject, posture, formulation=config.formulation, poses=poses)
     hold = add_model_hold(mbs, model, support_rest)
 
     margin, period, closing = contact_switching(config)
     pairs = PairContacts(mbs, margin, period, contact.friction_regularisation_m_s, closing, settled.contact_data,
-                         reference_speed_m_s=config.van.speed_kmh * KMH_TO_M_S)
+                         reference_speed_m_s=config.vehicle.speed_kmh * KMH_TO_M_S)
     spheres = add_body_spheres(mbs, model.bodies, model.nodes, {n: s.mass_kg for n, s in subject.segments.items()},
                                contact_spheres(subject))
     _, ground_marker, road = add_road(mbs)
@@ -427,7 +489,7 @@ def build_pedestrian_van(mbs: Any, config: ImpactConfig,
 
     # van: placed so that its front (the profile at each sphere's height) is initial_gap_m from the nearest
     # body sphere along the direction of travel
-    geometry = van_geometry(config)
+    geometry = config.vehicle.geometry()
     low, high = geometry.profile_m[0, 1], geometry.profile_m[-1, 1]
     clearances = []
     for name, segment_spheres in spheres.items():
@@ -435,16 +497,16 @@ def build_pedestrian_van(mbs: Any, config: ImpactConfig,
             centre = poses[name].point(sphere.centre_local_m)
             if low <= centre[2] <= high:
                 clearances.append(centre[0] - sphere.radius_m - geometry.front_x_m(float(centre[2])))
-    x0 = min(clearances) - config.van.initial_gap_m
+    x0 = min(clearances) - config.vehicle.initial_gap_m
     van_node, van_body, keep = _add_van(mbs, config, ground_marker, x0)
     van_marker = mbs.AddMarker(MarkerBodyRigid(name="van_marker", bodyNumber=van_body, localPosition=[0, 0, 0]))
-    for region, (triangles, edges) in van_contact_triangles(geometry).items():
+    for region, (triangles, edges) in contact_triangles(geometry).items():
         surface = TriangleSurface(region, van_marker, van_node, triangles, edges)
-        zone = linear_curve(region, geometry.region_stiffness_N_per_m[region])
+        zone = geometry.zones[region].curve
         for name, segment_spheres in spheres.items():
             head = name == "head"
             law = law_with_structure(name, zone, contact.restitution_head_vehicle if head else
-                                     contact.restitution_body_vehicle, contact.friction_pedestrian_van,
+                                     contact.restitution_body_vehicle, config.vehicle.friction_pedestrian_vehicle,
                                      contact.curve_scale(name))
             for sphere in segment_spheres:
                 pairs.add_sphere_surface(sphere, surface, law, "head_vehicle" if head else "body_vehicle")
@@ -485,12 +547,13 @@ def build_pedestrian_van(mbs: Any, config: ImpactConfig,
                             period_s=period, hold=hold, release_time_s=release, vehicle_node=van_node,
                             end_time_s=config.solver.end_time_s, report=report,
                             vehicle_force_from_pairs=config.formulation != "penalty",
-                            time_step_s=config.solver.time_step_s)
+                            time_step_s=config.solver.time_step_s,
+                            rest_watch=RestWatch(release) if config.event.to_rest else None)
     mbs.Assemble()
     pairs.update(0.0, force=True)
     recorder.sample(mbs, 0.0)
     if config.formulation == "penalty":
-        recorder.vehicle_work = _heavy_van_work(pairs.states, van_node, config.van.deceleration_m_s2)
+        recorder.vehicle_work = _heavy_van_work(pairs.states, van_node, config.vehicle.deceleration_m_s2)
     return ImpactSystem(config=config, model=model, van_body=van_body, van_node=van_node, van_x0_m=x0,
                         sensors=MappingProxyType(sensors), joint_loads=MappingProxyType(loads),
                         recorder=recorder, settled=settled,

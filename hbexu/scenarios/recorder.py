@@ -59,7 +59,7 @@ class StepRecorder:
                  inertias_kg_m2: Mapping[str, np.ndarray], gravity_m_s2: float, period_s: float,
                  hold: Mapping[str, Any], release_time_s: float, vehicle_node: Any, end_time_s: float,
                  report: Callable[[str], None] | None = None, vehicle_force_from_pairs: bool = True,
-                 time_step_s: float = 1e-4) -> None:
+                 time_step_s: float = 1e-4, rest_watch: Callable[[float, float], bool] | None = None) -> None:
         self._time_step_s = time_step_s
         self.pairs = pairs
         self.period_s = period_s
@@ -87,11 +87,18 @@ class StepRecorder:
         self.head_vehicle_force_N: list[np.ndarray] = []
         self.body_vehicle_force_N: list[np.ndarray] = []
         self.road_force_N: list[np.ndarray] = []
+        self.head_road_force_N: list[np.ndarray] = []
+        #: stops the run once the body is at rest (:class:`hbexu.scenarios.to_rest.RestWatch`), or None
+        self.rest_watch = rest_watch
         self.kinetic_energy_J: list[float] = []
         self.potential_energy_J: list[float] = []
         self.max_segment_speed_m_s: list[float] = []
         self.refined_time_s = 0.0
         self._rows: np.ndarray | None = None
+
+    def at_rest(self) -> bool:
+        """Whether the run stopped because the body came to rest (a run to rest is then complete)."""
+        return self.rest_watch is not None and getattr(self.rest_watch, "rest_time_s", None) is not None
 
     def step_divisor(self) -> int:
         """How finely to step the next chunk: while a contact strikes (a switched-on pair closed faster than
@@ -127,8 +134,9 @@ class StepRecorder:
         self.head_vehicle_force_N.append(self.pairs.group_force_N(self.pairs.active_objects("head_vehicle")))
         if self._vehicle_from_pairs:
             self.body_vehicle_force_N.append(self.pairs.group_force_N(self.pairs.active_objects("body_vehicle")))
-        self.road_force_N.append(self.pairs.group_force_N(self.pairs.active_objects("body_road") +
-                                                          self.pairs.active_objects("head_road")))
+        head_road = self.pairs.active_objects("head_road")
+        self.head_road_force_N.append(self.pairs.group_force_N(head_road))
+        self.road_force_N.append(self.pairs.group_force_N(self.pairs.active_objects("body_road") + head_road))
         kinetic, potential, fastest = self.energies_J(mbs)
         self.kinetic_energy_J.append(kinetic)
         self.potential_energy_J.append(potential)
@@ -158,6 +166,9 @@ class StepRecorder:
         if self.released_at_s is None and t + 1e-12 >= self.release_time_s:
             release(mbs, self._hold)
             self.released_at_s = t
+        if self.rest_watch is not None and self.released_at_s is not None and \
+                self.rest_watch(t, self.max_segment_speed_m_s[-1]):
+            return False
         self.pairs.update(t)
         if self._report and t >= self._next_report - 1e-12:
             self._next_report += 0.1 * self._end

@@ -104,12 +104,12 @@ def literature_checks(config: ImpactConfig, metrics: Mapping[str, Any],
     """The literature table of a run (``metrics`` of ``config``) and of the same case at ``speeds_kmh``."""
     from hbexu.scenarios.impact import simulate_pedestrian_van
 
-    runs = [(config.van.speed_kmh, metrics, config)]
+    runs = [(config.vehicle.speed_kmh, metrics, config)]
     failed = {}
     for speed in speeds_kmh:
-        if speed == config.van.speed_kmh:
+        if speed == config.vehicle.speed_kmh:
             continue
-        variant = config.replace(van={"speed_kmh": float(speed)})
+        variant = config.replace(vehicle={"speed_kmh": float(speed)})
         result = simulate_pedestrian_van(variant)
         if progress:
             progress(f"  checks: {speed:g} km/h")

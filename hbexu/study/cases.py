@@ -35,13 +35,16 @@ def failed_document(scenario: str, configuration: Mapping[str, Any], error: Base
             "configuration": dict(configuration), "versions": library_versions()}
 
 
-def run_pedestrian_van_case(configuration: Mapping[str, Any], curve: bool = False) -> dict[str, Any]:
-    """Run one pedestrian-van case and return its ``results.json`` document.
+def run_scenario_case(scenario: str, configuration: Mapping[str, Any], curve: bool = False) -> dict[str, Any]:
+    """Run one case of a registered scenario (:mod:`hbexu.scenarios.registry`) and return its ``results.json``
+    document.
 
     Parameters
     ----------
+    scenario : str
+        The scenario's name.
     configuration : mapping
-        The complete configuration as nested plain values (``ImpactConfig.as_dict()``).
+        The complete configuration as nested plain values (its ``as_dict()``).
     curve : bool
         Add the CFC 1000 resultant head acceleration (g) as ``curves`` (``time_start_s``, ``time_step_s``,
         ``head_acceleration_cfc1000_resultant_g``; for prediction bands).
@@ -49,25 +52,25 @@ def run_pedestrian_van_case(configuration: Mapping[str, Any], curve: bool = Fals
     Returns
     -------
     dict
-        :func:`hbexu.scenarios.impact.result_document` of the run, plus ``case_wall_time_s`` (build, solve and
+        The scenario's ``results.json`` document of the run, plus ``case_wall_time_s`` (build, solve and
         post-processing, s) and, when it failed, ``failure_kind``.
         A solver failure is recorded by the result itself; any exception raised while building, running or
         post-processing is caught and recorded with its type, message and traceback.
     """
     started = time.perf_counter()
     try:
-        from hbexu.scenarios.impact import output_channels, result_document, simulate_pedestrian_van
-        from hbexu.scenarios.pedestrian_van import ImpactConfig
+        from hbexu.scenarios.registry import get_scenario
 
-        result = simulate_pedestrian_van(ImpactConfig.from_mapping(configuration))
-        document = result_document(result)
+        runner = get_scenario(scenario)
+        result = runner.simulate(runner.configure(configuration), None)
+        document = runner.document(result, None)
         if curve and not result.error:
-            head = output_channels(result)["head_acceleration_cfc1000_resultant_g"]
+            head = runner.channels(result)["head_acceleration_cfc1000_resultant_g"]
             document["curves"] = {"time_start_s": float(head.time_s[0]),
                                   "time_step_s": float(head.time_s[1] - head.time_s[0]),
                                   "head_acceleration_cfc1000_resultant_g": [round(float(v), 3) for v in head.values]}
     except Exception as error:  # recorded, so that the study goes on
-        document = failed_document("pedestrian-van", configuration, error, "exception")
+        document = failed_document(scenario, configuration, error, "exception")
     # a case keeps no channels, and the criteria's constants and sources are the same for every case
     for key in ("channels", "injury_criteria"):
         document.pop(key, None)
@@ -77,10 +80,11 @@ def run_pedestrian_van_case(configuration: Mapping[str, Any], curve: bool = Fals
     return document
 
 
-def run_pedestrian_van_case_with_curve(configuration: Mapping[str, Any]) -> dict[str, Any]:
-    """:func:`run_pedestrian_van_case` with the head acceleration curve (the uncertainty study's cases)."""
-    return run_pedestrian_van_case(configuration, curve=True)
+def run_pedestrian_van_case(configuration: Mapping[str, Any], curve: bool = False) -> dict[str, Any]:
+    """:func:`run_scenario_case` of the pedestrian-van validation case."""
+    return run_scenario_case("pedestrian-van", configuration, curve)
 
 
-#: the case function of each scenario
-CASE_FUNCTIONS = {"pedestrian-van": run_pedestrian_van_case}
+def run_scenario_case_with_curve(scenario: str, configuration: Mapping[str, Any]) -> dict[str, Any]:
+    """:func:`run_scenario_case` with the head acceleration curve (the uncertainty study's cases)."""
+    return run_scenario_case(scenario, configuration, curve=True)

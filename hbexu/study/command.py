@@ -126,7 +126,8 @@ def add_uncertainty_command(subparsers: Any) -> argparse.ArgumentParser:
                     "(the same command resumes). Writes OUT/uncertainty.json (percentiles of the criteria, where the "
                     "experiment falls, rank correlations, the prediction band), OUT/band.png, OUT/tornado.png, and "
                     "the sweep's OUT/cases/, results.csv, plots/ and study.json.")
-    command.add_argument("scenario", choices=["pedestrian-van"], help="the scenario (pedestrian-van)")
+    command.add_argument("scenario", choices=["pedestrian-van"],
+                         help="the scenario (pedestrian-van: its inputs' ranges are documented for the validation case)")
     command.add_argument("--samples", type=positive_int, required=True, help="number of samples")
     command.add_argument("--out", required=True, help="study directory (created if needed)")
     command.add_argument("--seed", type=non_negative_int, default=0, help="seed of the sampling (0)")

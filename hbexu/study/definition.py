@@ -34,9 +34,8 @@ from typing import Any, Mapping
 
 from hbexu.config import check_count, check_tables
 from hbexu.errors import HbexuInputError
-from hbexu.scenarios.pedestrian_van import ImpactConfig
+from hbexu.scenarios.registry import get_scenario, scenario_names
 
-SCENARIOS = ("pedestrian-van",)
 SAMPLING_METHODS = ("grid", "list", "random")
 TABLES = ("scenario", "base", "vary", "sampling")
 #: length of a case id (hex digits of the SHA-256 of the case's configuration)
@@ -77,13 +76,13 @@ class Case:
         Hash of the scenario name and the complete configuration (``CASE_ID_LENGTH`` hex digits).
     values : tuple of (str, value)
         The varied values by parameter name (as in the study file), in the configuration's units.
-    config : ImpactConfig
+    config : the scenario's configuration (as its ``configure`` returns it)
         The complete, validated configuration of the case.
     """
 
     case_id: str
     values: tuple[tuple[str, Any], ...]
-    config: ImpactConfig
+    config: Any
 
     @property
     def configuration(self) -> dict[str, dict[str, Any]]:
@@ -98,7 +97,7 @@ class Study:
     Attributes
     ----------
     scenario : str
-        Scenario name (one of ``SCENARIOS``).
+        Scenario name (one of :func:`hbexu.scenarios.registry.scenario_names`).
     parameters : tuple of Parameter
         The varied parameters, in file order.
     method : str
@@ -128,7 +127,7 @@ def case_id(scenario: str, configuration: Mapping[str, Any]) -> str:
     return hashlib.sha256(text.encode()).hexdigest()[:CASE_ID_LENGTH]
 
 
-def resolve_parameter(name: str, base: ImpactConfig) -> Parameter:
+def resolve_parameter(name: str, base: Any) -> Parameter:
     """Where the study parameter ``name`` lives: ``section.key``, or a bare key unique across the sections."""
     sections = base.as_dict()
     dotted = [f"{section}.{key}" for section, values in sections.items() for key in values]
@@ -148,7 +147,7 @@ def resolve_parameter(name: str, base: ImpactConfig) -> Parameter:
 
 
 def _flatten_vary(vary: Mapping[str, Any], sections: tuple[str, ...]) -> dict[str, Any]:
-    """TOML turns ``van.speed_kmh = [...]`` into a nested table; bring it back to ``"van.speed_kmh"``."""
+    """TOML turns ``vehicle.speed_kmh = [...]`` into a nested table; bring it back to ``"vehicle.speed_kmh"``."""
     flat: dict[str, Any] = {}
     for name, spec in vary.items():
         if name in sections and isinstance(spec, dict):
@@ -231,8 +230,8 @@ def study_from_mapping(data: Mapping[str, Any], source: str = "study", max_cases
         raise HbexuInputError(f"{source}: unknown table(s) {unknown}; allowed: {list(TABLES)}")
     scenario_table = dict(data.get("scenario", {}))
     scenario = scenario_table.pop("name", None)
-    if scenario not in SCENARIOS:
-        raise HbexuInputError(f"{source}: [scenario] name must be one of {list(SCENARIOS)}, got {scenario!r}")
+    if scenario not in scenario_names():
+        raise HbexuInputError(f"{source}: [scenario] name must be one of {list(scenario_names())}, got {scenario!r}")
     if scenario_table:
         raise HbexuInputError(f"{source}: unknown key(s) {sorted(scenario_table)} in [scenario]; allowed: ['name']")
     sampling = dict(data.get("sampling", {}))
@@ -245,7 +244,7 @@ def study_from_mapping(data: Mapping[str, Any], source: str = "study", max_cases
     if method != "random" and set(sampling) & {"samples", "seed"}:
         raise HbexuInputError(f"{source}: [sampling] samples and seed apply to method \"random\" only, not {method!r}")
     base_table = data.get("base", {})
-    base = ImpactConfig.from_mapping(base_table)
+    base = get_scenario(scenario).configure(base_table)
     vary = _flatten_vary(data.get("vary", {}), tuple(base.as_dict()))
     if not vary:
         raise HbexuInputError(f"{source}: [vary] names no parameter; allowed: the keys of the configuration "

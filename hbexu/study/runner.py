@@ -33,7 +33,7 @@ from typing import Any, Callable
 from hbexu.errors import HbexuInputError, HbexuWarning
 from hbexu.files import atomic_write_bytes, output_dir, read_json_object
 from hbexu.results import library_versions
-from hbexu.study.cases import CASE_FUNCTIONS, failed_document
+from hbexu.study.cases import failed_document, run_scenario_case
 from hbexu.study.definition import Case, Study
 from hbexu.study.store import now, read_case, study_lock, write_case
 
@@ -131,7 +131,7 @@ def _previous_runs(out_dir: Path) -> list[dict[str, Any]]:
 
 def run_study(study: Study, out_dir: str | Path, executor: Executor | None = None,
               progress: Callable[[CaseEvent], None] | None = None, retry_failed: bool = False,
-              case_function: Callable[[dict[str, Any]], dict[str, Any]] | None = None) -> StudySummary:
+              case_function: Callable[[str, dict[str, Any]], dict[str, Any]] | None = None) -> StudySummary:
     """Run the cases of ``study`` that have no results in ``out_dir`` yet, then write the table and plots.
 
     Parameters
@@ -149,8 +149,8 @@ def run_study(study: Study, out_dir: str | Path, executor: Executor | None = Non
     retry_failed : bool
         Run failed cases again instead of keeping their recorded failure.
     case_function : callable, optional
-        A picklable top-level function of a case's configuration returning its document; default the
-        scenario's (:data:`hbexu.study.cases.CASE_FUNCTIONS`).
+        A picklable top-level function of the scenario's name and a case's configuration returning its
+        document; default :func:`hbexu.study.cases.run_scenario_case` (the registered scenario's run).
 
     Returns
     -------
@@ -168,7 +168,7 @@ def run_study(study: Study, out_dir: str | Path, executor: Executor | None = Non
 
 def _run_locked(study: Study, out: Path, executor: Executor, progress: Callable[[CaseEvent], None] | None,
                 retry_failed: bool, holder: dict[str, Any],
-                case_function: Callable[[dict[str, Any]], dict[str, Any]] | None = None) -> StudySummary:
+                case_function: Callable[[str, dict[str, Any]], dict[str, Any]] | None = None) -> StudySummary:
     (out / "cases").mkdir(parents=True, exist_ok=True)
     runs = _previous_runs(out)
     run_record: dict[str, Any] = {"started": now(), "status": "running", "executor": type(executor).__name__,
@@ -195,8 +195,8 @@ def _run_locked(study: Study, out: Path, executor: Executor, progress: Callable[
                 record(case, document["status"], True)
             else:
                 pending.append(case)
-        function = case_function or CASE_FUNCTIONS[study.scenario]
-        futures.update({executor.submit(function, case.configuration): case for case in pending})
+        function = case_function or run_scenario_case
+        futures.update({executor.submit(function, study.scenario, case.configuration): case for case in pending})
         for future in as_completed(futures):
             case = futures[future]
             error = CancelledError("the executor cancelled the case") if future.cancelled() else future.exception()

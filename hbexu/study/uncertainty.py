@@ -264,13 +264,13 @@ def run_uncertainty(out_dir: str | Path, samples: int, seed: int = 0, executor: 
                     progress: Any = None) -> UncertaintyRun:
     """Run (or resume) an uncertainty study into ``out_dir``: the cases (``out_dir/cases``, the study table and
     plots as for a sweep), then ``uncertainty.json`` and its two plots (band and tornado)."""
-    from hbexu.study.cases import run_pedestrian_van_case_with_curve
+    from hbexu.study.cases import run_scenario_case_with_curve
     from hbexu.study.runner import run_study
     from hbexu.report.uncertainty import write_uncertainty_plots
 
     chosen = tuple(parameters) if parameters is not None else uncertain_parameters()
     study = uncertainty_study(samples, seed, chosen, base)
-    run = run_study(study, out_dir, executor, progress, case_function=run_pedestrian_van_case_with_curve)
+    run = run_study(study, out_dir, executor, progress, case_function=run_scenario_case_with_curve)
     summary = summarise(study, chosen, out_dir, samples, seed)
     path = write_uncertainty(out_dir, summary)
     plots = write_uncertainty_plots(summary, Path(out_dir))

@@ -10,6 +10,7 @@ from __future__ import annotations
 import tomllib
 from functools import lru_cache
 from pathlib import Path
+from typing import Any
 
 from hbexu.data import data_text
 from hbexu.errors import HbexuInputError
@@ -55,3 +56,17 @@ def load_vehicle(name_or_path: str = SEED_VEHICLE) -> VehicleGeometry:
         raise HbexuInputError(f"vehicle {name!r} is not valid TOML: {error}") from None
     data.setdefault("source", _first_source_line(text))
     return vehicle_from_mapping(data, name, kind=name)
+
+
+def vehicle_summary(name_or_path: str) -> dict[str, Any]:
+    """What ``hbexu vehicles`` lists of a vehicle: name, kind, the heights of its bumper top, leading edge and
+    roof (m), its windscreen's angle from the horizontal (deg), width (m), friction, and its source."""
+    vehicle = load_vehicle(name_or_path)
+    points, regions = vehicle.profile_m, vehicle.point_regions
+    bumper = [i for i, region in enumerate(regions) if region == "bumper"]
+    return {"name": vehicle.name, "kind": vehicle.kind, "verified": vehicle.verified,
+            "bumper_top_m": float(points[bumper[-1] + 1, 1]) if bumper and bumper[-1] + 1 < len(points) else None,
+            "leading_edge_height_m": vehicle.leading_edge_height_m(),
+            "windscreen_angle_deg": vehicle.zone_angle_deg("windscreen") if "windscreen" in regions else None,
+            "roof_height_m": float(points[-1, 1]), "width_m": vehicle.width_m,
+            "friction": vehicle.friction_pedestrian_vehicle, "source": vehicle.source}

@@ -26,6 +26,12 @@ CLOSING_REGION = "body"
 ZONE_START_CLEARANCE_M = 0.05
 #: penetration at which a zone's secant stiffness is quoted (the format of the vehicle files), m
 SECANT_PENETRATION_M = 0.05
+#: the leading edge is the top of the steep front: the first profile point from which the next face is
+#: inclined less than this from the horizontal, deg, and at least this long, m (engineering choice: a bonnet
+#: is inclined 5-20 deg and 0.5-1.1 m long, a van's front panel and windscreen 65-90 deg; the step behind a
+#: bumper is a few cm)
+BONNET_ANGLE_DEG = 45.0
+MIN_BONNET_LENGTH_M = 0.2
 
 
 @dataclass(frozen=True)
@@ -126,6 +132,16 @@ class VehicleGeometry:
         i = int(np.clip(np.searchsorted(points[:, 1], z_m) - 1, 0, len(points) - 2))
         t = (z_m - points[i, 1]) / (points[i + 1, 1] - points[i, 1])
         return float(points[0, 1] + lengths[:i].sum() + t * lengths[i])
+
+    def leading_edge_height_m(self) -> float:
+        """Height of the front's leading edge (see :data:`BONNET_ANGLE_DEG`; a van's steep front ends at the
+        roof), m: a front higher than a pedestrian's CG projects the body forward (Ravani et al. 1981)."""
+        points = self.outline_m()
+        for start, end in zip(points[:-1], points[1:]):
+            dx, dz = end - start
+            if math.degrees(math.atan2(dz, abs(dx))) < BONNET_ANGLE_DEG and math.hypot(dx, dz) >= MIN_BONNET_LENGTH_M:
+                return float(start[1])
+        return float(points[-1, 1])
 
     def zone_angle_deg(self, zone: str) -> float:
         """Angle of a zone's first face from the horizontal (a windscreen's or a bonnet's rake), deg."""

@@ -1,12 +1,13 @@
-"""Exudyn graphics of the van for images: the front mesh coloured by region, plus side windows, headlamps
+"""Exudyn graphics of a vehicle for images: the front mesh coloured by zone, plus side windows, headlamps
 and front wheels.
 
-The mesh is :func:`hbexu.scenarios.van.van_mesh` (van frame: origin on the road below the foremost bumper
-point, x direction of travel, y left, z up, m), drawn flat-shaded with one colour per front region
-(paint, glass for the windscreen zones, dark bumper). Side windows, headlamps and wheels are decoration
-derived from the profile so that the vehicle reads as a van; they are not part of the contact model.
-The graphics sit on a ground object whose reference position is the van frame origin, moved per image
-with :func:`place_van_graphics` (the van does not rotate).
+The mesh is :func:`hbexu.vehicles.mesh.vehicle_mesh` (vehicle frame: origin on the road below the foremost
+bumper point, x direction of travel, y left, z up, m), drawn flat-shaded with one colour per front zone
+(paint, glass for the windscreen zones, dark bumper). Side windows (between the windscreen and the roof),
+headlamps (on a van's front panel or a car's bonnet leading edge) and wheels are decoration derived from
+the profile; they are not part of the contact model. The graphics sit on a ground object whose reference
+position is the vehicle frame origin, moved per image with :func:`place_vehicle_graphics` (the vehicle
+does not rotate).
 """
 
 from __future__ import annotations
@@ -20,11 +21,13 @@ from numpy.typing import ArrayLike, NDArray
 
 from hbexu.errors import HbexuInputError
 from hbexu.geometry.graphics import _rgba
-from hbexu.scenarios.van import VanGeometry, load_van, van_mesh
+from hbexu.vehicles.catalog import load_vehicle
+from hbexu.vehicles.mesh import vehicle_mesh
+from hbexu.vehicles.profile import VehicleGeometry
 
 RGBA = tuple[float, float, float, float]
 
-#: which :class:`VanPalette` colour each van front region gets (regions not listed are painted)
+#: which :class:`VehiclePalette` colour each vehicle front zone gets (regions not listed are painted)
 REGION_FINISH: Mapping[str, str] = MappingProxyType({
     "bumper": "bumper",
     "windscreen": "glass",
@@ -44,8 +47,8 @@ ROAD_DEPTH_M = 0.06
 
 
 @dataclass(frozen=True)
-class VanPalette:
-    """Colours of the van graphics, RGBA in [0, 1].
+class VehiclePalette:
+    """Colours of the vehicle graphics, RGBA in [0, 1].
 
     Attributes
     ----------
@@ -71,10 +74,10 @@ class VanPalette:
 
     def __post_init__(self) -> None:
         for name in ("paint", "glass", "bumper", "tyre", "hub", "lamp", "road"):
-            object.__setattr__(self, name, _rgba(getattr(self, name), f"van {name}"))
+            object.__setattr__(self, name, _rgba(getattr(self, name), f"vehicle {name}"))
 
     def region_colour(self, region: str) -> RGBA:
-        """Colour of a van front region (``bumper``, ``windscreen``, ...; others are painted)."""
+        """Colour of a vehicle front zone (``bumper``, ``windscreen``, ...; others are painted)."""
         return getattr(self, REGION_FINISH.get(region, "paint"))
 
 
@@ -91,7 +94,7 @@ def _flat_triangles(vertices: NDArray[np.float64], faces: NDArray[np.int64],
 
 
 def _panel(corners: ArrayLike, normal: ArrayLike, colour: RGBA) -> dict:
-    """A flat quadrilateral (4 corners in order, van frame, m) facing ``normal``."""
+    """A flat quadrilateral (4 corners in order, vehicle frame, m) facing ``normal``."""
     points = np.asarray(corners, dtype=float)
     faces = np.array([[0, 1, 2], [0, 2, 3]])
     n = np.asarray(normal, dtype=float)
@@ -100,7 +103,7 @@ def _panel(corners: ArrayLike, normal: ArrayLike, colour: RGBA) -> dict:
     return _flat_triangles(points, faces, np.array([colour, colour]))
 
 
-def _region_bounds(geometry: VanGeometry, region: str) -> tuple[float, float] | None:
+def _region_bounds(geometry: VehicleGeometry, region: str) -> tuple[float, float] | None:
     """Heights (z, m) where a profile region starts and ends, or None if the profile lacks it."""
     if region not in geometry.point_regions:
         return None
@@ -109,21 +112,21 @@ def _region_bounds(geometry: VanGeometry, region: str) -> tuple[float, float] | 
     return float(z[start]), float(z[min(start + 1, len(z) - 1)])
 
 
-def van_body_graphics(geometry: VanGeometry, palette: VanPalette) -> dict:
-    """The van mesh (van frame) as one flat-shaded TriangleList coloured by front region."""
-    vertices, faces, regions = van_mesh(geometry)
+def vehicle_body_graphics(geometry: VehicleGeometry, palette: VehiclePalette) -> dict:
+    """The vehicle mesh (vehicle frame) as one flat-shaded TriangleList coloured by front region."""
+    vertices, faces, regions = vehicle_mesh(geometry)
     colours = np.array([palette.region_colour(r) for r in regions], dtype=float)
     return _flat_triangles(np.asarray(vertices, dtype=float), np.asarray(faces), colours)
 
 
-def van_decoration_graphics(geometry: VanGeometry, palette: VanPalette) -> list[dict]:
-    """Side windows, headlamps and front wheels (van frame), both sides; decoration only."""
+def vehicle_decoration_graphics(geometry: VehicleGeometry, palette: VehiclePalette) -> list[dict]:
+    """Side windows, headlamps and front wheels (vehicle frame), both sides; decoration only."""
     import exudyn.graphics as graphics
 
     items: list[dict] = []
     half = 0.5 * geometry.width_m
     glass_low = _region_bounds(geometry, "windscreen")
-    header = _region_bounds(geometry, "roof_header")
+    header = _region_bounds(geometry, "roof_header") or _region_bounds(geometry, "roof")
     for side in (1.0, -1.0):
         y = side * (half + SURFACE_OFFSET_M)
         if glass_low is not None and header is not None:
@@ -139,7 +142,7 @@ def van_decoration_graphics(geometry: VanGeometry, palette: VanPalette) -> list[
         items.append(graphics.Cylinder(pAxis=[axle[0], side * (half + 0.01), axle[2]],
                                        vAxis=[0.0, side * 0.006, 0.0], radius=0.55 * WHEEL_RADIUS_M,
                                        color=list(palette.hub), nTiles=24))
-        panel = _region_bounds(geometry, "front_panel")
+        panel = _region_bounds(geometry, "front_panel") or _region_bounds(geometry, "bonnet_leading_edge")
         if panel is not None:
             low = panel[0] + 0.3 * (panel[1] - panel[0])
             high = low + 0.12
@@ -149,45 +152,45 @@ def van_decoration_graphics(geometry: VanGeometry, palette: VanPalette) -> list[
     return items
 
 
-def van_graphics(geometry: VanGeometry | None = None, palette: VanPalette | None = None) -> list[dict]:
-    """All van graphics in the van frame: the region-coloured mesh and its decoration."""
-    geometry = geometry or load_van()
-    palette = palette or VanPalette()
-    return [van_body_graphics(geometry, palette), *van_decoration_graphics(geometry, palette)]
+def vehicle_graphics(geometry: VehicleGeometry | None = None, palette: VehiclePalette | None = None) -> list[dict]:
+    """All vehicle graphics in the vehicle frame: the region-coloured mesh and its decoration."""
+    geometry = geometry or load_vehicle()
+    palette = palette or VehiclePalette()
+    return [vehicle_body_graphics(geometry, palette), *vehicle_decoration_graphics(geometry, palette)]
 
 
-def van_framing_points(geometry: VanGeometry | None = None) -> NDArray[np.float64]:
-    """Points of the van that an image should show (van frame, m, shape (K, 3)): the mesh vertices and the
+def vehicle_framing_points(geometry: VehicleGeometry | None = None) -> NDArray[np.float64]:
+    """Points of the vehicle that an image should show (vehicle frame, m, shape (K, 3)): the mesh vertices and the
     road below the wheels."""
-    geometry = geometry or load_van()
-    vertices = np.asarray(van_mesh(geometry)[0], dtype=float)
+    geometry = geometry or load_vehicle()
+    vertices = np.asarray(vehicle_mesh(geometry)[0], dtype=float)
     half = 0.5 * geometry.width_m
     road = np.array([[x, y, 0.0] for x in (vertices[:, 0].min(), 0.0) for y in (half, -half)])
     return np.vstack([vertices, road])
 
 
-def add_van_graphics(mbs: Any, geometry: VanGeometry | None = None, palette: VanPalette | None = None,
-                     name: str = "van_graphics") -> Any:
-    """Add a ground object carrying :func:`van_graphics`, its frame origin at the global origin.
+def add_vehicle_graphics(mbs: Any, geometry: VehicleGeometry | None = None, palette: VehiclePalette | None = None,
+                     name: str = "vehicle_graphics") -> Any:
+    """Add a ground object carrying :func:`vehicle_graphics`, its frame origin at the global origin.
 
-    Call before ``mbs.Assemble()``; returns the Exudyn object index for :func:`place_van_graphics`.
+    Call before ``mbs.Assemble()``; returns the Exudyn object index for :func:`place_vehicle_graphics`.
     """
     from exudyn.itemInterface import ObjectGround, VObjectGround
 
     return mbs.AddObject(ObjectGround(name=name, referencePosition=[0.0, 0.0, 0.0],
-                                      visualization=VObjectGround(graphicsData=van_graphics(geometry, palette))))
+                                      visualization=VObjectGround(graphicsData=vehicle_graphics(geometry, palette))))
 
 
-def place_van_graphics(mbs: Any, item: Any, position_m: ArrayLike) -> None:
-    """Move the van graphics so that the van frame origin is at ``position_m`` (global, m, shape (3,))."""
+def place_vehicle_graphics(mbs: Any, item: Any, position_m: ArrayLike) -> None:
+    """Move the vehicle graphics so that the vehicle frame origin is at ``position_m`` (global, m, shape (3,))."""
     position = np.asarray(position_m, dtype=float).reshape(-1)
     if position.shape != (3,) or not np.all(np.isfinite(position)):
-        raise HbexuInputError(f"van position must be 3 finite numbers (global, m), got {position.tolist()}")
+        raise HbexuInputError(f"vehicle position must be 3 finite numbers (global, m), got {position.tolist()}")
     mbs.SetObjectParameter(item, "referencePosition", position.tolist())
 
 
 def add_road_graphics(mbs: Any, *, centre_m: tuple[float, float], size_m: float, depth_m: float = ROAD_DEPTH_M,
-                      palette: VanPalette | None = None, name: str = "road_graphics") -> Any:
+                      palette: VehiclePalette | None = None, name: str = "road_graphics") -> Any:
     """Add a ground object showing a road slab: a square of ``size_m`` (m) centred at ``centre_m`` (global x, y,
     m), its top just below the floor graphic at z = 0 and ``depth_m`` (m) thick; returns the object index."""
     import exudyn.graphics as graphics
@@ -195,7 +198,7 @@ def add_road_graphics(mbs: Any, *, centre_m: tuple[float, float], size_m: float,
 
     if not (size_m > 0.0 and depth_m > 0.0):
         raise HbexuInputError(f"road size and depth must be > 0 m, got {size_m} m and {depth_m} m")
-    palette = palette or VanPalette()
+    palette = palette or VehiclePalette()
     x, y = (float(v) for v in centre_m)
     slab = graphics.Brick(centerPoint=[x, y, -0.002 - 0.5 * depth_m], size=[size_m, size_m, depth_m],
                           color=list(palette.road), addNormals=True)
