@@ -7,6 +7,7 @@ physiological joint limits. Data flow: anthropometric data -> segments -> joints
 
 __version__ = "0.1.0"
 
+from hbexu.assembly.formulation import Formulation, formulation_for
 from hbexu.assembly.model import HumanModel, build_model
 from hbexu.assembly.sensors import add_head_acceleration_sensor, add_segment_sensor
 from hbexu.assembly.state import joint_angles_rad, measured_stature_m, segment_poses
@@ -39,9 +40,9 @@ def __getattr__(name: str):
 
 __all__ = [
     "__version__",
-    "AxisLimit", "FailedResultError", "HbexuOutputError", "ImpactConfig", "IncompleteResultError", "read_results", "simulate_pedestrian_van", "write_results", "HbexuInputError", "HbexuWarning", "HumanModel", "JOINT_NAMES", "JointSpec", "Posture",
+    "AxisLimit", "FailedResultError", "Formulation", "HbexuOutputError", "ImpactConfig", "IncompleteResultError", "read_results", "simulate_pedestrian_van", "write_results", "HbexuInputError", "HbexuWarning", "HumanModel", "JOINT_NAMES", "JointSpec", "Posture",
     "RevoluteJointSpec", "RunInfo", "SEGMENT_NAMES", "SegmentParameters", "SegmentPose", "SolverFailure",
     "SolverSettings", "SphericalJointSpec", "Subject", "adams_step", "add_head_acceleration_sensor",
-    "add_segment_sensor", "build_model", "joint_angles_rad", "limit_torque", "make_subject",
+    "add_segment_sensor", "build_model", "formulation_for", "joint_angles_rad", "limit_torque", "make_subject",
     "measured_stature_m", "named_posture", "run", "segment_poses", "standing",
 ]

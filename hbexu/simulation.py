@@ -10,10 +10,11 @@ import numpy as np
 
 from hbexu.errors import HbexuInputError, SolverFailure
 
-#: implicit generalized-alpha (joint constraints allowed); explicit Runge-Kutta 4 and velocity Verlet
-#: (penalty joints only)
-SOLVERS = ("generalized_alpha", "rk44", "velocity_verlet")
+#: implicit generalized-alpha (solves algebraic equations too); explicit Runge-Kutta 4 and velocity Verlet
+#: (no algebraic equations). Which model formulation each runs: :func:`hbexu.assembly.formulation.formulation_for`
+IMPLICIT_SOLVERS = ("generalized_alpha",)
 EXPLICIT_SOLVERS = ("rk44", "velocity_verlet")
+SOLVERS = IMPLICIT_SOLVERS + EXPLICIT_SOLVERS
 
 
 @dataclass(frozen=True)
@@ -32,8 +33,9 @@ class SolverSettings:
         Numerical damping of generalized-alpha (1: none; 0.9 is Exudyn's default).
     newton_relative_tolerance : float
         Relative tolerance of Newton's method (implicit solver).
-    solver : {"generalized_alpha", "rk44"}
-        Implicit generalized-alpha or explicit RK44 (needs a model built with ``formulation="penalty"``).
+    solver : {"generalized_alpha", "rk44", "velocity_verlet"}
+        Implicit generalized-alpha, or explicit RK44 or velocity Verlet (these need a model without
+        constraints: the formulation :func:`hbexu.assembly.formulation.formulation_for` gives them).
     """
 
     end_time_s: float = 0.3
@@ -58,6 +60,11 @@ class SolverSettings:
             raise HbexuInputError(f"time_step_s ({self.time_step_s}) must not exceed end_time_s ({self.end_time_s})")
         if self.solver not in SOLVERS:
             raise HbexuInputError(f"solver must be one of {list(SOLVERS)}, got {self.solver!r}")
+
+    @property
+    def explicit(self) -> bool:
+        """Whether the solver is explicit (Exudyn's explicit main solver; no algebraic equations)."""
+        return self.solver in EXPLICIT_SOLVERS
 
     @property
     def steps(self) -> int:
@@ -197,9 +204,8 @@ def _run_in_chunks(mbs: Any, settings: SolverSettings, simulation: Any, between:
                                                if t < settings.end_time_s}
     stops.add(steps)
     simulation.timeIntegration.solverType = exudyn_solver_type(settings)
-    explicit = settings.solver in EXPLICIT_SOLVERS
-    initial = _initial_accelerations(mbs, simulation) if explicit else None
-    solver = exu.MainSolverExplicit() if explicit else exu.MainSolverImplicitSecondOrder()
+    initial = _initial_accelerations(mbs, simulation) if settings.explicit else None
+    solver = exu.MainSolverExplicit() if settings.explicit else exu.MainSolverImplicitSecondOrder()
     mbs.sys["dynamicSolver"] = solver
     if not solver.InitializeSolver(mbs, simulation):
         return False, False, 0, 0.0

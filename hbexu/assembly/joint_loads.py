@@ -29,6 +29,7 @@ from typing import Any, Callable
 import numpy as np
 from numpy.typing import NDArray
 
+from hbexu.assembly.formulation import Formulation, formulation_named
 from hbexu.assembly.model import HumanModel
 from hbexu.joints.exudyn_joints import REVOLUTE_MARKER_ROTATION
 from hbexu.joints.specs import JointSpec, RevoluteJointSpec
@@ -66,20 +67,22 @@ class JointLoadSensors:
 
 def model_joint_load_sensors(mbs: Any, model: HumanModel, joint: str) -> JointLoadSensors:
     """:func:`add_joint_load_sensors` for a joint of a built model."""
+    constraint = model.formulation.constraint_joints
     return add_joint_load_sensors(mbs, model.subject.joint(joint), model.formulation, model.joints[joint],
-                                  None if model.formulation == "penalty" else model.limits.get(joint))
+                                  model.limits.get(joint) if constraint else None)
 
 
-def add_joint_load_sensors(mbs: Any, spec: JointSpec, formulation: str, joint_item: Any,
+def add_joint_load_sensors(mbs: Any, spec: JointSpec, formulation: Formulation | str, joint_item: Any,
                            limit_item: Any | None = None) -> JointLoadSensors:
-    """Sensors (stored in memory) for the load of a joint: its penalty connector (``formulation="penalty"``,
-    ``joint_item``), or its constraint (``joint_item``) and limit connector (``limit_item``, None without limits)."""
+    """Sensors (stored in memory) for the load of a joint: its penalty connector (penalty joints, ``joint_item``),
+    or its constraint (``joint_item``) and limit connector (``limit_item``, None without limits); ``formulation``
+    is the model's (:mod:`hbexu.assembly.formulation`) or its name."""
     import exudyn as exu
     from exudyn.itemInterface import SensorObject
 
     joint = spec.name
     revolute = isinstance(spec, RevoluteJointSpec)
-    if formulation == "penalty":
+    if not formulation_named(formulation).constraint_joints:
         kinds = [("connector_force", joint_item), ("connector_torque", joint_item)]
         rotation = np.eye(3)
     else:

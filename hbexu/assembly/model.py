@@ -9,11 +9,11 @@ from typing import Any, Mapping
 import numpy as np
 from numpy.typing import ArrayLike
 
+from hbexu.assembly.formulation import JOINT_CONSTRAINTS, Formulation, formulation_named
 from hbexu.bodies.exudyn_bodies import add_segment_body
-from hbexu.connectors.limits import LIMIT_MODES, add_limit_connector
-from hbexu.connectors.penalty import PenaltyJointParameters, add_penalty_joint
+from hbexu.connectors.limits import LIMIT_MODES
+from hbexu.connectors.penalty import PenaltyJointParameters
 from hbexu.errors import HbexuInputError
-from hbexu.joints.exudyn_joints import add_joint
 from hbexu.joints.specs import RevoluteJointSpec
 from hbexu.kinematics import SegmentPose, place_on_floor
 from hbexu.posture import Posture, standing
@@ -21,7 +21,6 @@ from hbexu.subject import Subject
 from hbexu.units import STANDARD_GRAVITY_M_S2
 
 GRAVITY_M_S2 = STANDARD_GRAVITY_M_S2
-FORMULATIONS = ("constraints", "penalty")
 
 
 @dataclass(frozen=True)
@@ -46,9 +45,9 @@ class HumanModel:
         Exudyn object index of each joint-limit connector (empty with limit mode ``"off"``).
     limit_mode : str
         ``"symbolic"``, ``"python"`` or ``"off"``.
-    formulation : str
-        ``"constraints"`` (Exudyn joint constraints, Euler-parameter nodes, implicit solvers) or
-        ``"penalty"`` (penalty joints, rotation-vector Lie-group nodes, explicit solvers).
+    formulation : Formulation
+        How the model was built (:mod:`hbexu.assembly.formulation`): joint constraints (Euler-parameter
+        nodes, implicit solvers) or penalty joints (rotation-vector Lie-group nodes, explicit solvers).
     gravity_m_s2 : (3,) float
         Gravity applied to every segment, global frame, m/s^2.
     """
@@ -62,7 +61,7 @@ class HumanModel:
     joint_markers: Mapping[str, tuple[Any, Any]] = field(repr=False)
     limits: Mapping[str, Any] = field(repr=False)
     limit_mode: str
-    formulation: str
+    formulation: Formulation
     gravity_m_s2: tuple[float, float, float]
     # symbolic expression trees and Python user functions must outlive the system
     _user_functions: tuple[Any, ...] = field(repr=False, default=())
@@ -87,7 +86,7 @@ def build_model(mbs: Any, subject: Subject, posture: Posture | None = None, *,
                 gravity: bool = True, limit_mode: str = "symbolic",
                 initial_velocity_m_s: ArrayLike = (0.0, 0.0, 0.0),
                 initial_angular_velocity_rad_s: ArrayLike = (0.0, 0.0, 0.0),
-                formulation: str = "constraints", penalty: PenaltyJointParameters | None = None,
+                formulation: Formulation | str = JOINT_CONSTRAINTS, penalty: PenaltyJointParameters | None = None,
                 poses: Mapping[str, SegmentPose] | None = None, prefix: str = "") -> HumanModel:
     """Add the body model to an Exudyn ``MainSystem``; every item is named ``prefix + meaningful name``.
 
@@ -113,12 +112,13 @@ def build_model(mbs: Any, subject: Subject, posture: Posture | None = None, *,
     initial_velocity_m_s, initial_angular_velocity_rad_s : (3,) float
         Initial rigid-body motion of the whole body, global frame: velocity of the pelvis CG, m/s, and
         angular velocity, rad/s (each segment gets ``v + w x (r - r_pelvis)``).
-    formulation : {"constraints", "penalty"}
-        Joints as Exudyn constraints (Euler-parameter nodes; implicit generalized-alpha) or as penalty
-        connectors carrying the limit law too (rotation-vector Lie-group nodes; no algebraic equations, so
-        explicit solvers such as RK44 can run the model). See :mod:`hbexu.connectors.penalty`.
+    formulation : Formulation or {"constraints", "penalty"}
+        The formulation (or its name; :func:`hbexu.assembly.formulation.formulation_for` gives the one a
+        solver runs): joints as Exudyn constraints (Euler-parameter nodes; implicit generalized-alpha) or as
+        penalty connectors carrying the limit law too (rotation-vector Lie-group nodes; no algebraic
+        equations, so explicit solvers such as RK44 can run the model). See :mod:`hbexu.connectors.penalty`.
     penalty : PenaltyJointParameters, optional
-        Penalty stiffness and damping for ``formulation="penalty"`` (defaults otherwise).
+        Penalty stiffness and damping for the penalty joints (defaults otherwise).
     poses : Mapping[str, SegmentPose], optional
         Initial global pose of every segment, instead of placing the posture on the floor (e.g. a body
         settled on the road); ``posture`` then only names the posture.
@@ -127,13 +127,9 @@ def build_model(mbs: Any, subject: Subject, posture: Posture | None = None, *,
     """
     if limit_mode not in LIMIT_MODES:
         raise HbexuInputError(f"limit_mode must be one of {list(LIMIT_MODES)}, got {limit_mode!r}")
-    if formulation not in FORMULATIONS:
-        raise HbexuInputError(f"formulation must be one of {list(FORMULATIONS)}, got {formulation!r}")
-    if formulation == "penalty" and limit_mode == "off":
-        raise HbexuInputError("formulation 'penalty' carries the joint limits in the joint connector; "
-                              "limit_mode must be 'symbolic' or 'python'")
+    formulation = formulation_named(formulation)
+    formulation.check_limit_mode(limit_mode)
     penalty = penalty or PenaltyJointParameters()
-    node_type = "euler_parameters" if formulation == "constraints" else "rotation_vector"
     posture = posture or standing()
     _check_posture(subject, posture)
     if poses is None:
@@ -151,26 +147,17 @@ def build_model(mbs: Any, subject: Subject, posture: Posture | None = None, *,
         pose = poses[name]
         items = add_segment_body(mbs, segment, pose, velocity_m_s=velocity + np.cross(omega, pose.position_m - root),
                                  angular_velocity_rad_s=omega, gravity_m_s2=gravity_vector if gravity else None,
-                                 node_type=node_type, prefix=prefix)
+                                 node_type=formulation.node_type, prefix=prefix)
         nodes[name], bodies[name] = items.node, items.body
 
     joints, markers, limits, keep = {}, {}, {}, []
     for name, spec in subject.joints.items():
-        items = add_joint(mbs, spec, bodies[spec.parent], bodies[spec.child], prefix,
-                          constraint=formulation == "constraints")
-        markers[name] = (items.parent_marker, items.child_marker)
-        if formulation == "penalty":
-            joint_penalty = penalty.joint_values(subject.segments[spec.parent], subject.segments[spec.child])
-            joints[name], function = add_penalty_joint(mbs, spec, items.parent_marker, items.child_marker,
-                                                       limit_mode, joint_penalty, prefix)
-            limits[name] = joints[name]
-            keep.append(function)
-            continue
-        joints[name] = items.joint
-        if limit_mode != "off":
-            limits[name], function = add_limit_connector(mbs, spec, items.parent_marker, items.child_marker,
-                                                         limit_mode, prefix)
-            keep.append(function)
+        items = formulation.add_body_joint(mbs, subject, spec, bodies, limit_mode, penalty, prefix)
+        joints[name], markers[name] = items.joint, (items.parent_marker, items.child_marker)
+        if items.limit is not None:
+            limits[name] = items.limit
+        if items.user_function is not None:
+            keep.append(items.user_function)
 
     return HumanModel(
         subject=subject, posture=posture, initial_poses=MappingProxyType(poses),

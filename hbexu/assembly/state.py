@@ -69,6 +69,11 @@ class NodeStates:
         self._columns = np.array(starts)[:, None] + np.arange(self._size)[None, :]
         self._time: float | None = None
 
+    @property
+    def time_s(self) -> float:
+        """The time of the state last read, s (NaN before the first :meth:`read`)."""
+        return float("nan") if self._time is None else self._time
+
     def index(self, node: Any) -> int:
         """Row of ``node`` in the arrays."""
         return self._index[node]

@@ -18,6 +18,7 @@ from typing import Any, Mapping
 
 import numpy as np
 
+from hbexu.assembly.formulation import Formulation, formulation_for
 from hbexu.errors import HbexuInputError, SolverFailure
 from hbexu.kinematics import SegmentPose
 from hbexu.rotations import rot_z
@@ -76,9 +77,11 @@ class SettledStance:
 
 
 @lru_cache(maxsize=32)
-def settle(stature_m: float, mass_kg: float, stance: str, formulation: str, solver: str, time_step_s: float,
-           friction_shoe_road: float, restitution_foot_road: float, friction_regularisation_m_s: float) -> SettledStance:
-    """Stand the subject in the stance on the road until it is at rest (see the module docstring)."""
+def settle(stature_m: float, mass_kg: float, stance: str, formulation: Formulation | str, solver: str,
+           time_step_s: float, friction_shoe_road: float, restitution_foot_road: float,
+           friction_regularisation_m_s: float) -> SettledStance:
+    """Stand the subject in the stance on the road until it is at rest (see the module docstring); the
+    ``formulation`` (or its name) must serve the ``solver`` (:func:`hbexu.assembly.formulation.formulation_for`)."""
     import exudyn as exu
 
     from hbexu.assembly.model import build_model
@@ -92,6 +95,7 @@ def settle(stature_m: float, mass_kg: float, stance: str, formulation: str, solv
     from hbexu.simulation import SolverSettings, release_system, run
     from hbexu.subject import make_subject
 
+    formulation = formulation_for(solver, formulation)
     subject = make_subject(stature_m, mass_kg)
     posture = named_posture(stance, subject.joints)
     mbs = exu.SystemContainer().AddSystem()
