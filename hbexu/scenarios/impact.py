@@ -15,8 +15,7 @@ from hbexu.data import data_text
 from hbexu.errors import SolverFailure
 from hbexu.geometry.contact import contact_spheres
 from hbexu.rotations import matrix_to_rotation_vector
-from hbexu.scenarios.pedestrian_van import (EXPLICIT_VAN_MASS_KG, GUIDE_DAMPING, GUIDE_STIFFNESS, ImpactConfig,
-                                            ImpactSystem, build_pedestrian_van, calibration_record,
+from hbexu.scenarios.pedestrian_van import (ImpactConfig, ImpactSystem, build_pedestrian_van, calibration_record,
                                             calibration_table)
 from hbexu.scenarios.outputs import ACCELEROMETERS, LOAD_CELLS, channel_metadata
 from hbexu.scenarios.time_zero import CONTACT_THRESHOLD_N, TimeZero, find_time_zero, from_time_zero, pose_indices
@@ -127,12 +126,9 @@ def _collect(mbs: Any, system: ImpactSystem) -> tuple[dict[str, Channel], dict[s
     head_mass = subject.segments["head"].mass_kg
     head_contacts = head_mass * (channels["head_acceleration_global"].values - gravity) - on_child["head_neck"]
     head_vehicle = _resampled(time_s, recorder.time_s, recorder.head_vehicle_force_N)
-    if system.config.formulation == "penalty":
-        # the heavy van's own balance gives the contact force on it at the channel rate:
-        # m a = contact + braking + guide springs (y, z)
-        acceleration_van = values("van_acceleration")
-        on_van = EXPLICIT_VAN_MASS_KG * (acceleration_van + [system.config.van.deceleration_m_s2, 0.0, 0.0]) + \
-            GUIDE_STIFFNESS * van_position * [0.0, 1.0, 1.0] + GUIDE_DAMPING * van_velocity * [0.0, 1.0, 1.0]
+    if system.vehicle_motion.balance_gives_force:
+        # the heavy van's own balance gives the contact force on it at the channel rate
+        on_van = system.vehicle_motion.contact_force_N(time_s, van_position, van_velocity, values("van_acceleration"))
         body_vehicle = -on_van - head_vehicle
     else:
         body_vehicle = _resampled(time_s, recorder.time_s, recorder.body_vehicle_force_N)

@@ -18,6 +18,7 @@ from typing import Any, Callable, Mapping
 
 import numpy as np
 
+from hbexu.assembly.formulation import Formulation, VehicleMotion, formulation_for
 from hbexu.assembly.model import HumanModel, build_model
 from hbexu.config import check_choice, check_range, check_tables, section_from_mapping
 from hbexu.data import data_text
@@ -26,16 +27,10 @@ from hbexu.geometry.contact import contact_spheres
 from hbexu.posture import POSTURE_NAMES, named_posture
 from hbexu.scenarios.outputs import ACCELEROMETERS, LOAD_CELLS
 from hbexu.scenarios.van import VanGeometry, load_van, van_contact_triangles
-from hbexu.simulation import EXPLICIT_SOLVERS, SolverSettings
+from hbexu.simulation import SolverSettings
 from hbexu.subject import MASS_RANGE_KG, STATURE_RANGE_M, make_subject
 
 KMH_TO_M_S = 1.0 / 3.6
-#: in explicit runs the van is a body this heavy, braked by a mass-proportional load: the pedestrian's
-#: reaction changes its speed by about 1e-5 m/s (guidance by penalty springs, see _add_van)
-EXPLICIT_VAN_MASS_KG = 1.0e7
-#: the explicit van's guide springs on y, z and the three rotations: stiffness (N/m, N m/rad) and damping
-GUIDE_STIFFNESS = 1.0e10
-GUIDE_DAMPING = 1.0e8
 #: explicit velocity Verlet: one force evaluation per step; RK44 (four) agrees within 2 % (tests)
 DEFAULT_SOLVER = "velocity_verlet"
 #: CFC 1000 (design frequency 2077.5 Hz) needs a Nyquist frequency above it
@@ -245,9 +240,9 @@ class ImpactConfig:
                 "solver": self.solver.as_dict()}
 
     @property
-    def formulation(self) -> str:
-        """Joint formulation the solver needs: penalty joints for the explicit solver."""
-        return "penalty" if self.solver.solver in EXPLICIT_SOLVERS else "constraints"
+    def formulation(self) -> Formulation:
+        """The formulation the solver runs (:func:`hbexu.assembly.formulation.formulation_for`)."""
+        return formulation_for(self.solver.solver)
 
 
 @dataclass(frozen=True)
@@ -272,6 +267,8 @@ class ImpactSystem:
         The stance the body starts from.
     release_time_s : float
         When the hold is released: first vehicle contact, from the geometry, s.
+    vehicle_motion : VehicleMotion
+        The van's imposed motion, as the formulation built it.
     """
 
     config: ImpactConfig
@@ -284,7 +281,7 @@ class ImpactSystem:
     recorder: "StepRecorder"
     settled: "SettledStance"
     release_time_s: float
-    _keep_alive: tuple[Any, ...] = field(repr=False, default=())
+    vehicle_motion: VehicleMotion = field(repr=False)
 
 
 def van_geometry(config: ImpactConfig) -> VanGeometry:
@@ -297,74 +294,6 @@ def van_geometry(config: ImpactConfig) -> VanGeometry:
 def _heading(struck_side: str) -> float:
     """Body heading so that the struck side faces the approaching van (which travels in +x)."""
     return np.pi / 2 if struck_side == "left" else -np.pi / 2
-
-
-def _add_van(mbs: Any, config: ImpactConfig, ground_marker: Any, x0: float) -> tuple[Any, Any, Any]:
-    """The van body and its guidance; returns (node, body, object to keep alive)."""
-    from exudyn.advancedUtilities import CreateSymbolicUserFunction
-    from exudyn.itemInterface import (LoadMassProportional, MarkerBodyMass, MarkerBodyRigid, MarkerNodeCoordinate,
-                                      NodePointGround, NodeRigidBodyEP, NodeRigidBodyRotVecLG, ObjectConnectorCoordinate,
-                                      ObjectConnectorCoordinateSpringDamper, ObjectJointPrismaticX, ObjectRigidBody)
-
-    v0 = config.van.speed_kmh * KMH_TO_M_S
-    a = config.van.deceleration_m_s2
-    if config.solver.solver == "generalized_alpha":
-        # a translational joint to the ground and the imposed displacement along it
-        node = mbs.AddNode(NodeRigidBodyEP(name="van_node", referenceCoordinates=[x0, 0, 0, 1, 0, 0, 0],
-                                           initialVelocities=[v0, 0, 0, 0, 0, 0, 0]))
-        body = mbs.AddObject(ObjectRigidBody(name="van", nodeNumber=node, mass=2000.0,
-                                             inertia=[1500.0, 3000.0, 3000.0, 0, 0, 0]))
-        marker = mbs.AddMarker(MarkerBodyRigid(name="van_guide_marker", bodyNumber=body, localPosition=[0, 0, 0]))
-        mbs.AddObject(ObjectJointPrismaticX(name="van_guide", markerNumbers=[ground_marker, marker]))
-        fixed = mbs.AddMarker(MarkerNodeCoordinate(name="van_motion_ground_marker",
-                                                   nodeNumber=mbs.AddNode(NodePointGround(name="van_motion_ground")),
-                                                   coordinate=0))
-        moving = mbs.AddMarker(MarkerNodeCoordinate(name="van_motion_x_marker", nodeNumber=node, coordinate=0))
-        motion = mbs.AddObject(ObjectConnectorCoordinate(name="van_motion", markerNumbers=[fixed, moving]))
-        stop_s = v0 / a if a > 0 else 1e9
-
-        def imposed_displacement(mbs, t, itemNumber, lOffset):
-            import exudyn
-
-            tt = exudyn.symbolic.min(t, stop_s)
-            return v0 * tt - 0.5 * a * tt * tt
-
-        function = CreateSymbolicUserFunction(mbs, imposed_displacement, "offsetUserFunction", motion)
-        mbs.SetObjectParameter(motion, "offsetUserFunction", function)
-        return node, body, function
-    # explicit solvers take no constraints: a very heavy van, braked by a mass-proportional load and held
-    # on its line by stiff coordinate springs (y, z and the three rotations)
-    mass = EXPLICIT_VAN_MASS_KG
-    node = mbs.AddNode(NodeRigidBodyRotVecLG(name="van_node", referenceCoordinates=[x0, 0, 0, 0, 0, 0],
-                                             initialVelocities=[v0, 0, 0, 0, 0, 0]))
-    body = mbs.AddObject(ObjectRigidBody(name="van", nodeNumber=node, mass=mass, inertia=[mass, mass, mass, 0, 0, 0]))
-    mass_marker = mbs.AddMarker(MarkerBodyMass(name="van_mass_marker", bodyNumber=body))
-    mbs.AddLoad(LoadMassProportional(name="van_braking", markerNumber=mass_marker, loadVector=[-a, 0, 0]))
-    ground = mbs.AddNode(NodePointGround(name="van_guide_ground"))
-    ground_coordinate = mbs.AddMarker(MarkerNodeCoordinate(name="van_guide_ground_marker", nodeNumber=ground,
-                                                           coordinate=0))
-    for coordinate, label in zip(range(1, 6), ("y", "z", "rx", "ry", "rz")):
-        van_coordinate = mbs.AddMarker(MarkerNodeCoordinate(name=f"van_guide_{label}_marker", nodeNumber=node,
-                                                            coordinate=coordinate))
-        mbs.AddObject(ObjectConnectorCoordinateSpringDamper(
-            name=f"van_guide_{label}", markerNumbers=[ground_coordinate, van_coordinate],
-            stiffness=GUIDE_STIFFNESS, damping=GUIDE_DAMPING))
-    return node, body, None
-
-
-def _heavy_van_work(states: Any, van_node: Any, deceleration_m_s2: float) -> Callable[[], float]:
-    """The work the explicit (heavy, braked) van has done on the body so far, J: what it lost beyond its
-    braking, -(delta(M v_x^2 / 2) + M a delta x) (the guide springs act across x and do no work along it)."""
-    states.read()
-    row = states.index(van_node)
-    x0, v0 = float(states.positions_m[row, 0]), float(states.velocities_m_s[row, 0])
-
-    def work() -> float:
-        states.read()
-        x, v = float(states.positions_m[row, 0]), float(states.velocities_m_s[row, 0])
-        return -(0.5 * EXPLICIT_VAN_MASS_KG * (v * v - v0 * v0) + EXPLICIT_VAN_MASS_KG * deceleration_m_s2 * (x - x0))
-
-    return work
 
 
 def contact_switching(config: ImpactConfig) -> tuple[float, float, float]:
@@ -436,7 +365,9 @@ def build_pedestrian_van(mbs: Any, config: ImpactConfig,
             if low <= centre[2] <= high:
                 clearances.append(centre[0] - sphere.radius_m - geometry.front_x_m(float(centre[2])))
     x0 = min(clearances) - config.van.initial_gap_m
-    van_node, van_body, keep = _add_van(mbs, config, ground_marker, x0)
+    motion = config.formulation.add_vehicle_motion(mbs, ground_marker, x0, config.van.speed_kmh * KMH_TO_M_S,
+                                                   config.van.deceleration_m_s2, name="van")
+    van_node, van_body = motion.node, motion.body
     van_marker = mbs.AddMarker(MarkerBodyRigid(name="van_marker", bodyNumber=van_body, localPosition=[0, 0, 0]))
     for region, (triangles, edges) in van_contact_triangles(geometry).items():
         surface = TriangleSurface(region, van_marker, van_node, triangles, edges)
@@ -484,14 +415,13 @@ def build_pedestrian_van(mbs: Any, config: ImpactConfig,
                             {n: s.inertia_kg_m2 for n, s in subject.segments.items()}, -model.gravity_m_s2[2],
                             period_s=period, hold=hold, release_time_s=release, vehicle_node=van_node,
                             end_time_s=config.solver.end_time_s, report=report,
-                            vehicle_force_from_pairs=config.formulation != "penalty",
+                            vehicle_force_from_pairs=not motion.balance_gives_force,
                             time_step_s=config.solver.time_step_s)
     mbs.Assemble()
     pairs.update(0.0, force=True)
     recorder.sample(mbs, 0.0)
-    if config.formulation == "penalty":
-        recorder.vehicle_work = _heavy_van_work(pairs.states, van_node, config.van.deceleration_m_s2)
+    recorder.vehicle_work = motion.work_on_body(pairs.states)
     return ImpactSystem(config=config, model=model, van_body=van_body, van_node=van_node, van_x0_m=x0,
                         sensors=MappingProxyType(sensors), joint_loads=MappingProxyType(loads),
                         recorder=recorder, settled=settled,
-                        release_time_s=release, _keep_alive=(keep,))
+                        release_time_s=release, vehicle_motion=motion)
