@@ -64,7 +64,7 @@ def test_shank_pendulum_period_equals_the_closed_form(mbs, subject):
     shank = subject.segments["right_lower_leg"]
     arm = -knee.child_position_m  # knee -> CG in the shank frame
     rest = np.arctan2(arm[0], -arm[2])  # the CG hangs straight below the knee
-    items, _, _ = hang_segment(mbs, subject, "right_knee", (0.0, rest + np.radians(2.0), 0.0), limit_mode="off")
+    items, _ = hang_segment(mbs, subject, "right_knee", (0.0, rest + np.radians(2.0), 0.0), limit_mode="off")
     import exudyn as exu
     from exudyn.itemInterface import SensorBody
     sensor = mbs.AddSensor(SensorBody(name="shank_rotation", bodyNumber=items.body, storeInternal=True,

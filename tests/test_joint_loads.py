@@ -18,10 +18,9 @@ def _swing(subject, joint_name, formulation, angle, omega):
     from exudyn.itemInterface import SensorBody
 
     mbs = exu.SystemContainer().AddSystem()
-    items, joint_items, connector = hang_segment(mbs, subject, joint_name, angle, omega, formulation=formulation)
-    joint_item = connector if formulation == "penalty" else joint_items.joint
-    limit_item = None if formulation == "penalty" else connector
-    loads = add_joint_load_sensors(mbs, subject.joints[joint_name], formulation, joint_item, limit_item)
+    items, joint_items = hang_segment(mbs, subject, joint_name, angle, omega, formulation=formulation)
+    limit_item = joint_items.limit if formulation == "constraints" else None
+    loads = add_joint_load_sensors(mbs, subject.joints[joint_name], formulation, joint_items.joint, limit_item)
     body = {q: mbs.AddSensor(SensorBody(bodyNumber=items.body, outputVariableType=getattr(exu.OutputVariableType, q),
                                         storeInternal=True))
             for q in ("Acceleration", "RotationMatrix", "AngularVelocityLocal", "AngularAccelerationLocal")}

@@ -80,7 +80,8 @@ def _sensors(mbs, body, connector):
 
 
 def _hung_run(mbs, subject, joint, angle, omega, settings, limit_mode="symbolic"):
-    items, _, connector = hang_segment(mbs, subject, joint, angle, omega, gravity=False, limit_mode=limit_mode)
+    items, joint_items = hang_segment(mbs, subject, joint, angle, omega, gravity=False, limit_mode=limit_mode)
+    connector = joint_items.limit
     sensors = _sensors(mbs, items.body, connector)
     run(mbs, settings)
     data = {key: mbs.GetSensorStoredData(s)[:, 1:] for key, s in sensors.items()}
