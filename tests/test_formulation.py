@@ -113,17 +113,17 @@ def test_the_imposed_vehicle_motion_stops_at_zero_speed_and_stays_at_rest(solver
     assert motion.stop_time_s == pytest.approx(stop) and time_s[-1] > 2 * stop
     assert np.all(lateral_m == 0.0)
     rest = -1.0 + SPEED_M_S**2 / (2 * DECELERATION_M_S2)
-    np.testing.assert_allclose(motion.position_m(time_s[-1]), rest, rtol=0, atol=1e-15)
+    np.testing.assert_allclose(motion.position_at_m(time_s[-1]), rest, rtol=0, atol=1e-15)
     braking, after = time_s < stop - TIME_STEP_S, time_s > stop + 5 * TIME_STEP_S
     if motion.balance_gives_force:  # explicit: a heavy body, braked by a load until the stop
         slip = DECELERATION_M_S2 * TIME_STEP_S
         np.testing.assert_allclose(v_m_s[braking], motion.speed_at_m_s(time_s[braking]), rtol=0, atol=1e-9)
-        np.testing.assert_allclose(x_m[braking], motion.position_m(time_s[braking]), rtol=0, atol=1e-9)
+        np.testing.assert_allclose(x_m[braking], motion.position_at_m(time_s[braking]), rtol=0, atol=1e-9)
         assert np.max(np.abs(v_m_s[after])) < slip
         np.testing.assert_allclose(v_m_s[after], v_m_s[-1], rtol=0, atol=1e-12)  # no load: it stays as it stopped
         assert abs(x_m[-1] - rest) < slip * (time_s[-1] - stop) + slip * TIME_STEP_S
     else:  # implicit: the displacement imposed along the translational joint
-        np.testing.assert_allclose(x_m, motion.position_m(time_s), rtol=0, atol=1e-12)
+        np.testing.assert_allclose(x_m, motion.position_at_m(time_s), rtol=0, atol=1e-12)
         # generalized-alpha's velocity rings about the exact one after the start and the stop, decaying
         np.testing.assert_allclose(v_m_s[braking], motion.speed_at_m_s(time_s[braking]), rtol=0, atol=1e-4)
         assert np.max(np.abs(v_m_s[after])) < 1e-3 and np.max(np.abs(v_m_s[time_s > stop + 0.01])) < 1e-6

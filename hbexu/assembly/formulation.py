@@ -92,7 +92,7 @@ class VehicleMotion:
         a = self.deceleration_m_s2
         return self.speed_m_s / a if a > 0 else np.inf
 
-    def position_m(self, time_s: Any) -> np.ndarray:
+    def position_at_m(self, time_s: Any) -> np.ndarray:
         """The imposed x of the reference point at ``time_s`` (s), m."""
         t = np.minimum(np.asarray(time_s, dtype=float), self.stop_time_s)
         return self.x0_m + self.speed_m_s * t - 0.5 * self.deceleration_m_s2 * t * t
