@@ -1,0 +1,119 @@
+"""The whole event to rest (``--to-rest``): the body ends at rest on the road, the bookkeeping of momentum and
+energy holds through the ground impact, the throw distance rises with the impact speed, and the trajectory
+class follows the front's height (forward projection for the van, wrap for the car)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from hbexu.scenarios.impact import simulate_pedestrian_van
+from hbexu.scenarios.pedestrian_van import scenario_config
+from hbexu.scenarios.to_rest import RestSettings, RestWatch, body_cg_m, trajectory_class
+from hbexu.subject import make_subject
+from hbexu.vehicles.catalog import load_vehicle, vehicle_names
+
+
+def to_rest(vehicle: str, speed_kmh: float = 28.0):
+    config = scenario_config("pedestrian-vehicle", {"vehicle": {"name": vehicle, "speed_kmh": speed_kmh},
+                                                    "event": {"to_rest": True}, "solver": {"end_time_s": 5.0}})
+    result = simulate_pedestrian_van(config)
+    assert result.error is None, result.error
+    return result
+
+
+@pytest.fixture(scope="module")
+def van():
+    return to_rest("flat_front_van")
+
+
+@pytest.fixture(scope="module")
+def car():
+    return to_rest("family_car")
+
+
+@pytest.mark.parametrize("name", ["van", pytest.param("car", marks=pytest.mark.xfail(
+    strict=True, reason="known limitation (README): the wrapped body stays on the braking car's bonnet and slides "
+                        "off at 0.6 m/s after the car has stopped, where a real one is thrown ahead"))])
+def test_the_body_ends_at_rest_on_the_road_after_its_head_strikes_the_ground(name, request):
+    result = request.getfixturevalue(name)
+    m = result.metrics
+    assert m["at_rest"] and 0.5 < m["rest_time_s"] < 5.0
+    # the run stops at rest: its last samples are those of a body lying still on the road
+    pelvis = result.poses["pelvis_position_m"]
+    assert pelvis[-1, 2] < 0.3 and np.linalg.norm(np.diff(pelvis[-20:], axis=0), axis=1).max() < 1e-3 * 0.1 * 2
+    # the vehicle has stopped and stays stopped (no reversing under the braking load)
+    assert abs(result.channels["van_speed"].values[-1]) < 0.01
+    assert result.channels["van_speed"].values.min() > -0.01
+    # the ground impact comes after the vehicle impact, at a speed of a fall from about head height or more
+    assert m["ground_impact_time_s"] > m["head_impact_time_s"] > 0
+    assert m["ground_impact_head_speed_m_s"] > np.sqrt(2 * 9.81 * 0.5)
+    assert m["ground_impact_hic15"] > 0 and m["ground_impact_head_acceleration_peak_cfc1000_g"] > 0
+    # the vehicle-impact criteria are of the vehicle phase: their peak comes before the ground impact
+    assert m["head_acceleration_peak_cfc1000_time_s"] < m["ground_impact_time_s"]
+
+
+@pytest.mark.parametrize("name", ["van", "car"])
+def test_momentum_and_energy_bookkeeping_through_the_ground_impact(name, request):
+    """After the body leaves the vehicle, only the road acts horizontally on it: the change of its horizontal
+    momentum equals the road's horizontal impulse. The body never holds more energy than it was given."""
+    result = request.getfixturevalue(name)
+    config = result.config
+    subject = make_subject(config.pedestrian.stature_m, config.pedestrian.mass_kg)
+    masses = {n: s.mass_kg for n, s in subject.segments.items()}
+    mass = sum(masses.values())
+    poses = result.poses
+    time_s = poses["time_s"]
+    cg = body_cg_m(poses, masses)
+    vehicle = np.linalg.norm(result.channels["body_contact_force_global"].values, axis=1)
+    channel_time = result.channels["body_contact_force_global"].time_s
+    last_vehicle = channel_time[np.flatnonzero(vehicle > 10.0)[-1]]
+    start = np.searchsorted(time_s, last_vehicle + 0.05)
+    velocity = np.gradient(cg[:, :2], time_s, axis=0)
+    change = mass * (velocity[-1] - velocity[start])
+    road = result.channels["road_contact_force_global"]
+    window = (road.time_s >= time_s[start]) & (road.time_s <= time_s[-1])
+    impulse = np.trapezoid(road.values[window, :2], road.time_s[window], axis=0)
+    assert np.linalg.norm(change - impulse) < 0.05 * np.linalg.norm(change) + 2.0
+    assert result.metrics["energy_excess_max_J"] < 1.0
+    kinetic = result.channels["body_kinetic_energy"].values
+    assert kinetic[-1] < 0.5
+
+
+def test_throw_distance_rises_with_impact_speed(car):
+    slower, faster = to_rest("family_car", 20.0), to_rest("family_car", 40.0)
+    throws = [r.metrics["throw_distance_m"] for r in (slower, car, faster)]
+    assert throws[0] < throws[1] < throws[2]
+    # a thrown body travels about v^2 / (2 mu g) on the road after it lands, plus its flight: at least that
+    # order, and not beyond what the impact speed allows (the body never leaves faster than the vehicle)
+    for result, speed in zip((slower, car, faster), (20.0, 28.0, 40.0)):
+        v = speed / 3.6
+        assert 0.2 * v**2 / (2 * 0.6 * 9.81) < result.metrics["throw_distance_m"] < 2.0 * v**2 / (2 * 0.3 * 9.81)
+
+
+def test_the_trajectory_follows_the_height_of_the_front(van, car):
+    assert van.metrics["trajectory_class"] == "forward projection"
+    assert car.metrics["trajectory_class"] == "wrap"
+
+
+def test_trajectory_classes_from_geometry_and_rest_position():
+    car = load_vehicle("family_car")
+    ahead = np.array([10.0, 0.0, 0.1])
+    assert trajectory_class(car, 1.0, ahead, 5.0) == "wrap"  # leading edge 0.75 m below a 1.0 m CG
+    assert trajectory_class(car, 0.6, ahead, 5.0) == "forward projection"  # a child's CG below it
+    assert trajectory_class(car, 1.0, np.array([2.0, 0.3, 0.1]), 5.0) == "roof vault"
+    assert trajectory_class(car, 1.0, np.array([2.0, 1.5, 0.1]), 5.0) == "fender vault"
+    heights = {name: load_vehicle(name).leading_edge_height_m() for name in vehicle_names()}
+    assert heights["flat_front_van"] == pytest.approx(1.95)  # a van's front is steep up to its roof
+    assert heights["roadster"] < heights["family_car"] < heights["mpv"] < heights["suv"] < heights["flat_front_van"]
+
+
+def test_rest_needs_the_hold_time_below_the_speed_and_not_too_early():
+    settings = RestSettings(speed_m_s=0.1, hold_s=0.1, min_after_contact_s=0.5, default_end_time_s=5.0,
+                            ground_force_N=10.0, window_before_s=0.005)
+    watch = RestWatch(0.03, settings)
+    assert not watch(0.2, 0.0)  # before the body can have been thrown
+    times = np.arange(0.6, 0.8, 0.001)
+    results = [watch(t, 0.05 if t < 0.64 or t > 0.65 else 0.2) for t in times]  # a jolt at 0.64-0.65 s
+    stopped = times[results.index(True)]
+    assert stopped == pytest.approx(0.651 + 0.1, abs=1.5e-3) and watch.rest_time_s == pytest.approx(0.651, abs=1.5e-3)
