@@ -32,9 +32,7 @@ def car():
     return to_rest("family_car")
 
 
-@pytest.mark.parametrize("name", ["van", pytest.param("car", marks=pytest.mark.xfail(
-    strict=True, reason="known limitation (README): the wrapped body stays on the braking car's bonnet and slides "
-                        "off at 0.6 m/s after the car has stopped, where a real one is thrown ahead"))])
+@pytest.mark.parametrize("name", ["van", "car"])
 def test_the_body_ends_at_rest_on_the_road_after_its_head_strikes_the_ground(name, request):
     result = request.getfixturevalue(name)
     m = result.metrics
@@ -117,3 +115,25 @@ def test_rest_needs_the_hold_time_below_the_speed_and_not_too_early():
     results = [watch(t, 0.05 if t < 0.64 or t > 0.65 else 0.2) for t in times]  # a jolt at 0.64-0.65 s
     stopped = times[results.index(True)]
     assert stopped == pytest.approx(0.651 + 0.1, abs=1.5e-3) and watch.rest_time_s == pytest.approx(0.651, abs=1.5e-3)
+
+
+@pytest.mark.parametrize("name", ["van", "car"])
+def test_no_contact_sphere_centre_enters_the_vehicle(name, request):
+    """Exudyn's sphere-triangle contact pushes from the nearest point: a centre that crossed a surface would be
+    pulled in and the limb carried inside (the bottoming stop of contact_regions.toml prevents it). At every
+    pose sample, no sphere centre lies inside the vehicle's side outline within its width."""
+    from matplotlib.path import Path as OutlinePath
+
+    from hbexu.geometry.contact import contact_spheres
+
+    result = request.getfixturevalue(name)
+    geometry = result.config.vehicle.geometry()
+    outline = geometry.outline_m()
+    body = OutlinePath(np.vstack([outline, [[outline[-1, 0], outline[0, 1]]]]))  # closed behind, above the road
+    subject = make_subject(result.config.pedestrian.stature_m, result.config.pedestrian.mass_kg)
+    poses, vehicle = result.poses, result.poses["vehicle_position_m"]
+    for segment, spheres in contact_spheres(subject).items():
+        for sphere in spheres:
+            centre = poses[f"{segment}_position_m"] + poses[f"{segment}_rotation"] @ sphere.centre_m - vehicle
+            inside = body.contains_points(centre[:, [0, 2]]) & (np.abs(centre[:, 1]) < 0.5 * geometry.width_m)
+            assert not inside.any(), f"{segment} sphere centre inside the {name} at t = {poses['time_s'][inside][0]} s"

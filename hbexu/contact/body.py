@@ -56,6 +56,9 @@ class BodyContactData:
         Friction coefficient of segment on segment.
     switching_period_s, switching_margin_m : float
         Proximity switching of the pair contacts.
+    bottoming_fraction, bottoming_stiffness_N_per_m : float
+        Where (a fraction of the sphere's radius) and how much a sphere's contact with a vehicle surface
+        stiffens so that its centre never crosses the surface (a numerical stop; see the data file).
     """
 
     segment_curve: Mapping[str, str]
@@ -65,6 +68,8 @@ class BodyContactData:
     self_contact_friction: float
     switching_period_s: float
     switching_margin_m: float
+    bottoming_fraction: float
+    bottoming_stiffness_N_per_m: float
 
 
 @lru_cache(maxsize=None)
@@ -84,7 +89,9 @@ def body_contact_data() -> BodyContactData:
         road_stiffness_N_per_m=float(table["road"]["stiffness_N_per_m"]),
         restitution=MappingProxyType(restitution), self_contact_friction=float(table["friction"]["self_contact"]),
         switching_period_s=float(table["switching"]["period_s"]),
-        switching_margin_m=float(table["switching"]["margin_m"]))
+        switching_margin_m=float(table["switching"]["margin_m"]),
+        bottoming_fraction=float(table["bottoming"]["fraction"]),
+        bottoming_stiffness_N_per_m=float(table["bottoming"]["stiffness_N_per_m"]))
 
 
 @lru_cache(maxsize=None)

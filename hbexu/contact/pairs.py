@@ -29,7 +29,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from hbexu.assembly.state import NodeStates
-from hbexu.contact.laws import ContactLaw
+from hbexu.contact.laws import ContactLaw, Layer
 from hbexu.errors import HbexuInputError
 
 #: The restitution model's damping coefficient is |f(e)| F / v_impact (F the elastic force, f(e) the model's
@@ -166,6 +166,8 @@ class _Pool:
     kind: str
     bodies: tuple[Any, ...]
     surface_marker: Any
+    #: an object for every pair (pairs that are near all at once: a body lying on the road)
+    full: bool = False
     pairs: list[int] = field(default_factory=list)
     slots: list[int] = field(default_factory=list)
     free: list[int] = field(default_factory=list)
@@ -252,11 +254,12 @@ class PairContacts:
     def _body(self, sphere: Sphere) -> int:
         return int(self._mbs.GetMarker(sphere.marker)["bodyNumber"])
 
-    def _pool(self, label: str, group: str, kind: str, bodies: tuple[int, ...], surface_marker: Any = None
-              ) -> tuple[Any, ...]:
-        key = (kind, *bodies, None if surface_marker is None else int(surface_marker), group)
+    def _pool(self, label: str, group: str, kind: str, bodies: tuple[int, ...], surface_marker: Any = None,
+              part: str = "", full: bool = False) -> tuple[Any, ...]:
+        key = (kind, *bodies, None if surface_marker is None else int(surface_marker), group, part)
         if key not in self._pools:
-            self._pools[key] = _Pool(f"{label}_{group}_pool{len(self._pools)}", group, kind, bodies, surface_marker)
+            self._pools[key] = _Pool(f"{label}_{group}_pool{len(self._pools)}{part}", group, kind, bodies,
+                                     surface_marker, full)
         return key
 
     def _law_parameters(self, law: ContactLaw, layer: Any, slowest: float) -> dict[str, Any]:
@@ -264,27 +267,38 @@ class PairContacts:
                 "restitutionCoefficient": law.restitution, "dynamicFriction": law.friction,
                 "minimumImpactVelocity": slowest}
 
-    def add_sphere_surface(self, sphere: Sphere, surface: TriangleSurface, law: ContactLaw, group: str) -> None:
-        """Pairs of one sphere with every triangle of a surface (one per triangle and layer)."""
+    def add_sphere_surface(self, sphere: Sphere, surface: TriangleSurface, law: ContactLaw, group: str,
+                           bottoming: tuple[float, float] | None = None, full_pool: bool = False) -> None:
+        """Pairs of one sphere with every triangle of a surface (one per triangle and layer); ``bottoming``
+        (fraction of the radius, stiffness N/m) adds a linear layer from that penetration on; ``full_pool``
+        gives every pair an object (a surface the whole body may lie on)."""
         import exudyn as exu
 
         sphere_id, surface_id = self._sphere_id(sphere), self._surface_id(surface)
         body = self._body(sphere)
-        pool = self._pool(sphere.segment, group, "triangle", (body,), surface.marker)
+        pool = self._pool(sphere.segment, group, "triangle", (body,), surface.marker, full=full_pool)
         slowest = minimum_impact_speed_m_s(law, sphere.mass_kg, self.reference_speed_m_s)
         centre = tuple(float(c) for c in sphere.centre_local_m)
+        layers = law.layers
+        # the stop layer's pairs have objects of their own: they are near whenever the sphere presses on the
+        # surface, and would otherwise take the objects its law's layers need
+        stop_pool = self._pool(sphere.segment, group, "triangle", (body,), surface.marker, "_stop")
+        if bottoming is not None:
+            layers = (*layers, Layer(bottoming[0] * sphere.radius_m, bottoming[1], 1.0))
         for triangle_index, (points, edges) in enumerate(zip(surface.triangles_m, surface.include_edges)):
-            for layer_index, layer in enumerate(law.layers):
+            for layer_index, layer in enumerate(layers):
                 if layer.onset_m > MAX_ONSET_FRACTION * sphere.radius_m:
                     self.dropped_layers += 1
                     continue
                 radius = sphere.radius_m - layer.onset_m
+                stop = layer_index >= len(law.layers)  # the bottoming stop: continuous across faces, edges and all
                 parameters = {"sphereRadius": radius, "trianglePoints": exu.Vector3DList([list(p) for p in points]),
-                              "includeEdges": int(edges), **self._law_parameters(law, layer, slowest)}
+                              "includeEdges": 7 if stop else int(edges), **self._law_parameters(law, layer, slowest)}
                 name = f"{sphere.segment}_s{sphere_id}_{surface.name}_t{triangle_index}_l{layer_index}"
                 self._st.append((sphere_id, surface_id, triangle_index, radius))
-                self._st_pairs.append(_Pair(name, group, pool, parameters, (centre,)))
-                self._frequency.append(design_frequency_rad_s(law, sphere.mass_kg))
+                self._st_pairs.append(_Pair(name, group, stop_pool if stop else pool, parameters, (centre,)))
+                self._frequency.append(design_frequency_rad_s(law, sphere.mass_kg) if layer_index < len(law.layers)
+                                       else float(np.sqrt(layer.stiffness / sphere.mass_kg)))
 
     def add_sphere_pair(self, a: Sphere, b: Sphere, law: ContactLaw, group: str) -> None:
         """Pairs of two spheres of different segments (one per layer)."""
@@ -369,7 +383,8 @@ class PairContacts:
         objects, markers, self._slot_data = [], [], []
         for pool in self._pools.values():
             starting = [i for i in pool.pairs if self._initial[i]]
-            for slot in range(max(pool_size(len(pool.pairs)), len(starting))):
+            size = len(pool.pairs) if pool.full else pool_size(len(pool.pairs))
+            for slot in range(max(size, len(starting))):
                 # a free object starts with its pool's first pair's parameters (unused until assigned)
                 pair = starting[slot] if slot < len(starting) else pool.pairs[0]
                 state = self._initial_data[self._pairs[pair].name] if slot < len(starting) else None

@@ -359,7 +359,7 @@ def _heading(struck_side: str) -> float:
 
 def contact_switching(config: ImpactConfig) -> tuple[float, float, float]:
     """Margin (m), period (s) and the fastest closing speed (m/s) of the pair contacts' proximity switching
-    for this van speed: the vehicle's speed plus 5 m/s of the body's own motion."""
+    for this vehicle speed: the vehicle's speed plus 5 m/s of the body's own motion."""
     from hbexu.contact.body import body_contact_data
 
     data = body_contact_data()
@@ -431,6 +431,10 @@ def build_pedestrian_van(mbs: Any, config: ImpactConfig,
                                                    config.vehicle.deceleration_m_s2, name="van")
     van_node, van_body = motion.node, motion.body
     van_marker = mbs.AddMarker(MarkerBodyRigid(name="van_marker", bodyNumber=van_body, localPosition=[0, 0, 0]))
+    from hbexu.contact.body import body_contact_data
+
+    data = body_contact_data()
+    bottoming = (data.bottoming_fraction, data.bottoming_stiffness_N_per_m)
     for region, (triangles, edges) in contact_triangles(geometry).items():
         surface = TriangleSurface(region, van_marker, van_node, triangles, edges)
         zone = geometry.zones[region].curve
@@ -440,7 +444,7 @@ def build_pedestrian_van(mbs: Any, config: ImpactConfig,
                                      contact.restitution_body_vehicle, config.vehicle.friction_pedestrian_vehicle,
                                      contact.curve_scale(name))
             for sphere in segment_spheres:
-                pairs.add_sphere_surface(sphere, surface, law, "head_vehicle" if head else "body_vehicle")
+                pairs.add_sphere_surface(sphere, surface, law, "head_vehicle" if head else "body_vehicle", bottoming)
 
     for pair in self_contact_pairs(subject, contact_spheres(subject), poses):
         law = self_contact_law(pair.segment_a, pair.segment_b, contact.restitution_self_contact,

@@ -33,4 +33,5 @@ def add_road_pairs(pairs: PairContacts, spheres: Mapping[str, tuple[Sphere, ...]
         law = road_law(segment, restitution_foot if foot else restitution_body, friction_shoe if foot else friction_body,
                        curve_scale(segment))
         for sphere in segment_spheres:
-            pairs.add_sphere_surface(sphere, road, law, "head_road" if segment == "head" else "body_road")
+            pairs.add_sphere_surface(sphere, road, law, "head_road" if segment == "head" else "body_road",
+                                     full_pool=True)  # a body lying on the road has every sphere on it
