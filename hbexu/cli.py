@@ -10,7 +10,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import math
 import os
 import sys
 import warnings
@@ -18,6 +17,7 @@ from pathlib import Path
 from typing import Any, Callable, Sequence
 
 from hbexu import __version__
+from hbexu.arguments import add_allow_failed_option, finite_float, positive_int
 from hbexu.errors import HbexuInputError, SolverFailure
 from hbexu.subject import ROBBINS_AVERAGE_MALE_MASS_KG, ROBBINS_AVERAGE_MALE_STATURE_M
 
@@ -33,35 +33,6 @@ class OneLineParser(argparse.ArgumentParser):
         self.exit(EXIT_USER, f"{self.prog}: error: {message} (see '{self.prog} --help')\n")
 
 
-def _int_at_least(text: str, minimum: int) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"must be an integer >= {minimum}, got {text!r}") from None
-    if value < minimum:
-        raise argparse.ArgumentTypeError(f"must be an integer >= {minimum}, got {value}")
-    return value
-
-
-def positive_int(text: str) -> int:
-    """An argparse type: an integer >= 1."""
-    return _int_at_least(text, 1)
-
-
-def non_negative_int(text: str) -> int:
-    """An argparse type: an integer >= 0."""
-    return _int_at_least(text, 0)
-
-
-def finite_float(text: str) -> float:
-    """An argparse type: a finite number."""
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"must be a number, got {text!r}") from None
-    if not math.isfinite(value):
-        raise argparse.ArgumentTypeError(f"must be a finite number, got {text!r}")
-    return value
 #: 128 + SIGPIPE, as a shell reports a process ended by a closed pipe
 BROKEN_PIPE_EXIT_CODE = 141
 
@@ -384,13 +355,6 @@ def parser() -> argparse.ArgumentParser:
     add_sweep_command(commands)
     add_uncertainty_command(commands)
     return main
-
-
-def add_allow_failed_option(command: argparse.ArgumentParser) -> None:
-    """The ``--allow-failed`` option of the commands that read a result directory."""
-    command.add_argument("--allow-failed", action="store_true",
-                         help="also read the result of a failed run (marked as failed in what is written); an "
-                              "incomplete result folder is refused all the same")
 
 
 def default_log_folder() -> Path:

@@ -6,6 +6,8 @@ from __future__ import annotations
 import argparse
 from typing import Any, Callable, NamedTuple
 
+from hbexu.arguments import finite_float, positive_int
+
 
 class Benchmark(NamedTuple):
     """One ``hbexu bench`` subcommand: its help line, its options and what it runs (returns the exit code)."""
@@ -25,8 +27,6 @@ def _count(value: float) -> str:
 
 
 def _timing_arguments(parser: argparse.ArgumentParser) -> None:
-    from hbexu.cli import finite_float, positive_int
-
     parser.add_argument("--end-time", type=finite_float, default=0.3, help="simulated time, s (0.3)")
     parser.add_argument("--time-step", type=finite_float, default=1e-4, help="time step, s (1e-4)")
     parser.add_argument("--repeats", type=positive_int, default=3, help="counted runs per case (3)")
@@ -92,8 +92,6 @@ def _impact(args: argparse.Namespace) -> int:
 
 
 def _study_arguments(parser: argparse.ArgumentParser) -> None:
-    from hbexu.cli import finite_float, positive_int
-
     parser.add_argument("--cases", type=positive_int, default=8, help="cases of the study: van speeds from "
                         "20 km/h in steps of 2 km/h (8)")
     parser.add_argument("--workers", type=positive_int, nargs="+", default=[1, 2], help="worker counts (1 2)")

@@ -6,6 +6,7 @@ from __future__ import annotations
 import argparse
 from typing import Any
 
+from hbexu.arguments import add_allow_failed_option, finite_float, positive_int
 from hbexu.render.camera import VIEW_NAMES
 from hbexu.render.key_frames import FRAMINGS
 from hbexu.render.renderer import BACKENDS
@@ -72,7 +73,6 @@ def add_render_command(subparsers: Any) -> argparse.ArgumentParser:
 
     The command sets ``run`` to its handler (as the other subcommands do); the handler returns 0.
     """
-    from hbexu.cli import add_allow_failed_option, finite_float, positive_int
     from hbexu.posture import POSTURE_NAMES
 
     render = subparsers.add_parser(

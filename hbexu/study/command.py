@@ -6,6 +6,8 @@ import argparse
 import sys
 from typing import TYPE_CHECKING, Any, Callable
 
+from hbexu.arguments import finite_float, non_negative_int, positive_int
+
 if TYPE_CHECKING:
     from hbexu.progress import Progress
     from hbexu.study.runner import CaseEvent
@@ -116,8 +118,6 @@ def _uncertainty(args: argparse.Namespace) -> int:
 def add_uncertainty_command(subparsers: Any) -> argparse.ArgumentParser:
     """Add ``uncertainty`` to the subcommands of the ``hbexu`` parser; its handler returns 0, or 3 when a case
     failed."""
-    from hbexu.cli import finite_float, non_negative_int, positive_int
-
     command = subparsers.add_parser(
         "uncertainty", help="sample every uncertain input of the validation case over its range (on Dask)",
         description="Run the validation case with every uncertain input sampled over its documented range (a "
@@ -140,8 +140,6 @@ def add_uncertainty_command(subparsers: Any) -> argparse.ArgumentParser:
 
 
 def _executor_options(command: argparse.ArgumentParser) -> None:
-    from hbexu.cli import positive_int
-
     command.add_argument("--scheduler", help="address of a running Dask scheduler, e.g. tcp://host:8786")
     command.add_argument("--workers", type=positive_int, help="worker processes of the local cluster (one per "
                                                               "core); with --scheduler, wait for this many workers")
@@ -164,7 +162,6 @@ def add_sweep_command(subparsers: Any) -> argparse.ArgumentParser:
                     "OUT/plots/*.png, OUT/study.json and OUT/report.md.")
     sweep.add_argument("study", help="study file (TOML: [scenario], [vary], optional [base] and [sampling])")
     sweep.add_argument("--out", required=True, help="study directory (created if needed)")
-    from hbexu.cli import positive_int
     from hbexu.study.definition import MAX_CASES
 
     _executor_options(sweep)
