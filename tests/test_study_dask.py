@@ -9,8 +9,8 @@ from concurrent.futures import Executor, Future, ThreadPoolExecutor
 
 import pytest
 
-from hbexu.study import (run_pedestrian_van_case, run_study, study_from_mapping, study_section,
-                         study_table)
+from hbexu.report.study_section import study_section
+from hbexu.study import run_pedestrian_van_case, run_study, study_from_mapping, study_table
 from hbexu.study.command import add_sweep_command
 from hbexu.study.store import case_path
 

@@ -8,7 +8,7 @@ from hbexu import HbexuInputError
 from hbexu.study import case_id, load_study, study_from_mapping
 from hbexu.study.cases import run_pedestrian_van_case
 from hbexu.study.definition import resolve_parameter
-from hbexu.study.table import StudyTable, read_table_csv, table_csv
+from hbexu.study_record import StudyTable, read_table_csv, table_csv
 
 
 def study(vary, sampling=None, base=None):

@@ -12,7 +12,8 @@ from scipy.stats import percentileofscore
 from hbexu import HbexuInputError
 from hbexu.study.store import read_case
 from hbexu.report.uncertainty import read_uncertainty
-from hbexu.study.uncertainty import CRITERIA, draw_samples, run_uncertainty, uncertain_parameters, uncertainty_study
+from hbexu.study.uncertainty import draw_samples, run_uncertainty, uncertain_parameters, uncertainty_study
+from hbexu.study_record import UNCERTAINTY_CRITERIA
 
 pytest.importorskip("distributed")
 
@@ -96,7 +97,7 @@ def test_statistics_are_those_of_the_case_files(wide):
     assert summary["completed"] == 8 and not summary["failed"]
     study = uncertainty_study(8, 3, uncertain_parameters(WIDE), SHORT)
     documents = [read_case(out, case) for case in study.cases]
-    for key, *_ in CRITERIA[:5]:
+    for key, *_ in UNCERTAINTY_CRITERIA[:5]:
         values = np.array([d[key] for d in documents])
         p05, p50, p95 = np.percentile(values, [5, 50, 95])
         stats = summary["metrics"][key]

@@ -95,7 +95,7 @@ def build_report(result_dir: str | Path, figures: Sequence[Figure] | None = None
     if study is not None:
         sections = _with_uncertainty(sections, data, study)
     if studies:
-        from hbexu.study.report import study_section
+        from hbexu.report.study_section import study_section
 
         sections = tuple(sections) + tuple(study_section(d, key=f"study-{i}") for i, d in enumerate(studies))
     stamp = (generated or datetime.datetime.now(datetime.timezone.utc)).strftime("%Y-%m-%d %H:%M UTC")

@@ -1,7 +1,8 @@
 """The uncertainty study in the report: the prediction band of the head acceleration with the experiment on
 it, a tornado chart of the inputs' rank correlations, and the table of percentiles.
 
-Everything is drawn from an ``uncertainty.json`` (:mod:`hbexu.study.uncertainty`) as a plain mapping; its
+Everything is drawn from an ``uncertainty.json`` (written by :mod:`hbexu.study.uncertainty`; its name and
+criteria in :mod:`hbexu.study_record`) as a plain mapping; its
 numbers appear as :class:`~hbexu.report.blocks.Value` cells keyed ``uncertainty.<path>``.
 """
 
@@ -14,8 +15,8 @@ import numpy as np
 
 from hbexu.report.blocks import Figure, Paragraph, Section, Table, Value, parameter_label
 from hbexu.report.figures import EXPERIMENT_COLOUR, MODEL_COLOUR, PAPER_COLOUR, _ms, plotted_figure
+from hbexu.study_record import UNCERTAINTY_CRITERIA, UNCERTAINTY_FILE
 
-UNCERTAINTY_FILE = "uncertainty.json"
 #: the criteria of the tornado chart (results.json keys) and their titles
 TORNADO = (("head_acceleration_peak_cfc1000_g", "head peak"), ("head_impact_time_s", "head impact time"))
 BAND_COLOUR = "#9dbbe3"
@@ -116,8 +117,6 @@ def write_uncertainty_plots(summary: Mapping[str, Any], out: Path) -> tuple[Path
 
 def uncertainty_section(summary: Mapping[str, Any], nominal: tuple[np.ndarray, np.ndarray] | None = None) -> Section:
     """The report section of an uncertainty study (``nominal``: the report's run, drawn in the band)."""
-    from hbexu.study.uncertainty import CRITERIA
-
     def value(path: str, scale: float = 1.0, decimals: int | None = 1, unit: str = "") -> Any:
         item: Any = summary
         for part in path.split("."):
@@ -125,7 +124,7 @@ def uncertainty_section(summary: Mapping[str, Any], nominal: tuple[np.ndarray, n
         return "" if item is None else Value(f"uncertainty.{path}", float(item), scale, decimals, unit)
 
     rows = []
-    for key, title, unit, scale in CRITERIA:
+    for key, title, unit, scale in UNCERTAINTY_CRITERIA:
         decimals = 1 if scale != 1.0 or unit == "g" else (0 if key == "hic15" else 2)
         rows.append((title + (f" [{unit}]" if unit else ""),
                      *(value(f"metrics.{key}.{p}", scale, decimals) for p in ("p05", "p50", "p95", "mean")),

@@ -27,20 +27,10 @@ import numpy as np
 from hbexu.data import data_text
 from hbexu.errors import HbexuInputError
 from hbexu.study.definition import MAX_CASES, Study, resolve_parameter, study_from_mapping
+from hbexu.study_record import UNCERTAINTY_CRITERIA, UNCERTAINTY_FILE
 
 PARAMETER_FILE = "uncertainty_pedestrian_van.toml"
 DISTRIBUTIONS = ("uniform", "log-uniform", "choice")
-#: the criteria summarised: results.json key, title, unit, scale to the unit
-CRITERIA: tuple[tuple[str, str, str, float], ...] = (
-    ("head_acceleration_peak_cfc1000_g", "head peak, CFC 1000", "g", 1.0),
-    ("head_acceleration_peak_cfc1000_time_on_experiment_clock_s", "time of the head peak", "ms", 1e3),
-    ("hic15", "HIC15", "", 1.0),
-    ("head_impact_time_s", "head impact time after first contact", "ms", 1e3),
-    ("head_impact_speed_m_s", "head impact speed relative to the van", "m/s", 1.0),
-    ("head_strike_height_m", "head strike height", "m", 1.0),
-    ("head_strike_wrap_around_distance_m", "head wrap-around distance", "m", 1.0),
-    ("projection_speed_ratio_to_impact_speed", "projection speed / van impact speed", "", 1.0),
-)
 CURVE = "head_acceleration_cfc1000_resultant_g"
 PERCENTILES = (5.0, 50.0, 95.0)
 
@@ -202,7 +192,7 @@ def summarise(study: Study, parameters: Sequence[UncertainParameter], out_dir: s
     failed = {case.case_id: (doc or {}).get("error", "no result") for case, doc in pairs
               if not doc or doc.get("status") != "completed"}
     columns = {key: np.array([doc[key] if isinstance(doc.get(key), (int, float)) else np.nan for _, doc in completed],
-                             dtype=float) for key, *_ in CRITERIA}
+                             dtype=float) for key, *_ in UNCERTAINTY_CRITERIA}
     metrics = {key: _statistics(values[np.isfinite(values)]) for key, values in columns.items()}
     experiment = reference_values()["experiment"]
     percentile = {}
@@ -241,7 +231,6 @@ def write_uncertainty(out_dir: str | Path, summary: Mapping[str, Any]) -> Path:
     import json
 
     from hbexu.files import atomic_write_bytes
-    from hbexu.report.uncertainty import UNCERTAINTY_FILE
 
     path = Path(out_dir) / UNCERTAINTY_FILE
     atomic_write_bytes(path, (json.dumps(summary, indent=1, allow_nan=False) + "\n").encode())
