@@ -219,7 +219,7 @@ def test_a_falling_arm_stops_on_the_thorax_as_its_curves_say(mbs):
     import exudyn as exu
     from exudyn.itemInterface import MarkerBodyRigid, NodeRigidBodyRotVecLG, ObjectRigidBody, SensorBody
 
-    from hbexu.geometry.contact import contact_spheres
+    from hbexu.contact.spheres import contact_spheres
     from hbexu.subject import make_subject
 
     subject = make_subject()

@@ -37,6 +37,21 @@ def side_free_name(name: str) -> str:
             return name[len(side):]
     return name
 
+
+#: the segment names without their side, in the order of :data:`SEGMENT_NAMES` (one mesh shape and one set
+#: of contact-sphere rows each: left and right share them, mirrored)
+SIDE_FREE_SEGMENT_NAMES: tuple[str, ...] = tuple(dict.fromkeys(side_free_name(s) for s in SEGMENT_NAMES))
+
+
+def lateral_sign(segment: str) -> float:
+    """Sign of the hbexu y axis towards the segment's side: -1 right, +1 left, 0 central."""
+    if segment.startswith("right_"):
+        return -1.0
+    if segment.startswith("left_"):
+        return 1.0
+    return 0.0
+
+
 #: ATB frame (x forward, y right, z down) to hbexu frame (x forward, y left, z up).
 ATB_TO_HBEXU: NDArray[np.float64] = np.diag([1.0, -1.0, -1.0])
 #: The deck's foot frame is the standing shank frame pitched +90 deg about the ATB y axis.

@@ -14,9 +14,9 @@ import numpy as np
 from hbexu.bodies.segments import side_free_name
 from hbexu.contact.laws import ContactLaw, LoadingCurve, contact_law, linear_curve
 from hbexu.contact.pairs import Sphere
+from hbexu.contact.spheres import ContactSphere
 from hbexu.data import data_text, read_table
 from hbexu.errors import HbexuInputError
-from hbexu.geometry.contact import ContactSphere
 
 CONTACT_FILE = "contact_regions.toml"
 RESTITUTION_KEYS = ("body_vehicle", "head_vehicle", "body_road", "foot_road", "self_contact")

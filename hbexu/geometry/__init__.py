@@ -1,7 +1,7 @@
-"""Geometry: visual segment meshes, contact spheres and their Exudyn graphics."""
+"""Geometry: visual segment meshes and their Exudyn graphics (the contact spheres, part of the model, are
+:mod:`hbexu.contact.spheres`; the graphics only draw them)."""
 
-from hbexu.geometry.contact import ContactSphere, contact_spheres
 from hbexu.geometry.graphics import attach_segment_graphics
 from hbexu.geometry.meshes import load_segment_mesh, segment_mesh
 
-__all__ = ["ContactSphere", "attach_segment_graphics", "contact_spheres", "load_segment_mesh", "segment_mesh"]
+__all__ = ["attach_segment_graphics", "load_segment_mesh", "segment_mesh"]

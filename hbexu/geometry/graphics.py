@@ -14,8 +14,8 @@ from typing import TYPE_CHECKING, Any, Mapping
 
 import numpy as np
 
+from hbexu.contact.spheres import ContactSphere, contact_spheres
 from hbexu.errors import HbexuInputError
-from hbexu.geometry.contact import ContactSphere, contact_spheres
 from hbexu.geometry.meshes import segment_meshes, vertex_materials
 from hbexu.geometry.shapes import MATERIALS, segment_shapes
 
@@ -111,7 +111,7 @@ def segment_graphics(subject: "Subject", *, contact: bool = False, meshes: bool 
     """Graphics lists of all segments in their segment frames, by segment name.
 
     ``meshes`` draws the visual meshes (semi-transparent when ``contact`` is also drawn); ``contact``
-    draws the contact spheres of :func:`hbexu.geometry.contact.contact_spheres`.
+    draws the contact spheres of :func:`hbexu.contact.spheres.contact_spheres`.
     """
     palette = palette or Palette()
     if not (meshes or contact):

@@ -22,10 +22,10 @@ from typing import TYPE_CHECKING, Mapping
 import numpy as np
 from numpy.typing import NDArray
 
-from hbexu.bodies.segments import SEGMENT_NAMES, side_free_name
+from hbexu.bodies.segments import SEGMENT_NAMES, lateral_sign, side_free_name
 from hbexu.errors import HbexuInputError
 from hbexu.geometry.loft import RingStack, loft
-from hbexu.geometry.shapes import SegmentShape, anchor_point_m, lateral_sign, segment_shapes
+from hbexu.geometry.shapes import SegmentShape, anchor_point_m, segment_shapes
 from hbexu.subject import Subject
 
 if TYPE_CHECKING:

@@ -16,7 +16,7 @@ from typing import Mapping
 import numpy as np
 from numpy.typing import NDArray
 
-from hbexu.bodies.segments import SEGMENT_NAMES, side_free_name
+from hbexu.bodies.segments import SIDE_FREE_SEGMENT_NAMES, side_free_name
 from hbexu.data import check_columns, parse_float, read_table, table_rows
 from hbexu.errors import HbexuInputError
 from hbexu.joints.specs import JOINT_NAMES
@@ -32,16 +32,8 @@ SECTION_COLUMNS = {"segment", "t", "offset_p", "offset_lateral", "extent_p_pos",
                    "exponent", "material"}
 
 
-def lateral_sign(segment: str) -> float:
-    """Sign of the hbexu y axis towards the segment's side: -1 right, +1 left, 0 central."""
-    if segment.startswith("right_"):
-        return -1.0
-    if segment.startswith("left_"):
-        return 1.0
-    return 0.0
-
-
-SHAPE_NAMES: tuple[str, ...] = tuple(dict.fromkeys(side_free_name(s) for s in SEGMENT_NAMES))
+#: one mesh shape per side-free segment name
+SHAPE_NAMES: tuple[str, ...] = SIDE_FREE_SEGMENT_NAMES
 ANCHOR_JOINTS: tuple[str, ...] = tuple(dict.fromkeys(side_free_name(j) for j in JOINT_NAMES))
 
 

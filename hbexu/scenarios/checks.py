@@ -76,7 +76,7 @@ def self_penetration(system: Any, poses: Mapping[str, np.ndarray]) -> dict[str, 
     its curves) or, for a pair the self-contact table leaves out, none (the segments passing through)."""
     from hbexu.contact.body import self_contact_law
     from hbexu.contact.self_contact import self_contact_segment_pairs
-    from hbexu.geometry.contact import contact_spheres
+    from hbexu.contact.spheres import contact_spheres
 
     subject = system.model.subject
     joined = {frozenset((joint.parent, joint.child)) for joint in subject.joints.values()}

@@ -11,13 +11,13 @@ import numpy as np
 from hbexu.analysis import STANDARD_GRAVITY_M_PER_S2, Channel, cfc_filter, clip_3ms, hic15, hic36, peak
 from hbexu.analysis.j211 import accelerometer_j211, local_to_j211, to_j211
 from hbexu.assembly.joint_loads import joint_load_on_child
+from hbexu.contact.spheres import contact_spheres
 from hbexu.data import data_text
 from hbexu.errors import SolverFailure
-from hbexu.geometry.contact import contact_spheres
 from hbexu.rotations import matrix_to_rotation_vector
+from hbexu.scenarios.outputs import ACCELEROMETERS, LOAD_CELLS, channel_metadata
 from hbexu.scenarios.pedestrian_van import (ImpactConfig, ImpactSystem, build_pedestrian_van, calibration_record,
                                             calibration_table)
-from hbexu.scenarios.outputs import ACCELEROMETERS, LOAD_CELLS, channel_metadata
 from hbexu.scenarios.time_zero import CONTACT_THRESHOLD_N, TimeZero, find_time_zero, from_time_zero, pose_indices
 from hbexu.simulation import RunInfo, release_system, run
 from hbexu.validation_case import references_apply

@@ -21,9 +21,9 @@ import numpy as np
 from hbexu.assembly.formulation import Formulation, VehicleMotion, formulation_for
 from hbexu.assembly.model import HumanModel, build_model
 from hbexu.config import check_choice, check_range, check_tables, section_from_mapping
+from hbexu.contact.spheres import contact_spheres
 from hbexu.data import data_text
 from hbexu.errors import HbexuInputError
-from hbexu.geometry.contact import contact_spheres
 from hbexu.posture import POSTURE_NAMES, named_posture
 from hbexu.scenarios.outputs import ACCELEROMETERS, LOAD_CELLS
 from hbexu.simulation import SolverSettings

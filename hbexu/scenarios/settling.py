@@ -84,12 +84,12 @@ def settle(stature_m: float, mass_kg: float, stance: str, formulation: Formulati
     ``formulation`` (or its name) must serve the ``solver`` (:func:`hbexu.assembly.formulation.formulation_for`)."""
     import exudyn as exu
 
+    from hbexu.assembly.hold import add_model_hold
     from hbexu.assembly.model import build_model
     from hbexu.contact.body import add_body_spheres, body_contact_data, road_law
     from hbexu.contact.pairs import PairContacts
-    from hbexu.geometry.contact import contact_spheres
+    from hbexu.contact.spheres import contact_spheres
     from hbexu.posture import named_posture
-    from hbexu.assembly.hold import add_model_hold
     from hbexu.scenarios.recorder import StepRecorder
     from hbexu.scenarios.road import add_road, add_road_pairs
     from hbexu.simulation import SolverSettings, release_system, run

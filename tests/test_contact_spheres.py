@@ -6,8 +6,9 @@ import numpy as np
 import pytest
 
 from hbexu.bodies.segments import SEGMENT_NAMES
+from hbexu.contact.spheres import CONTACT_FILE, REGIONS, ContactSphere, contact_spheres, sphere_rows
+from hbexu.data import read_table
 from hbexu.errors import HbexuInputError
-from hbexu.geometry.contact import REGIONS, ContactSphere, contact_spheres
 from hbexu.kinematics import place_on_floor
 from hbexu.posture import named_posture
 from hbexu.subject import make_subject
@@ -31,7 +32,9 @@ def sphere_points(sphere, count=400, seed=1):
 
 def test_counts_and_regions(spheres):
     assert list(spheres) == list(SEGMENT_NAMES)
-    assert 40 <= sum(len(s) for s in spheres.values()) <= 60
+    # the counts hbexu.contact.spheres states: 32 table rows, the limb rows serving left and right
+    assert len(sphere_rows(read_table(CONTACT_FILE))) == 32
+    assert sum(len(s) for s in spheres.values()) == 52
     assert len(spheres["head"]) == 1
     for name, items in spheres.items():
         assert 1 <= len(items) <= 6, name

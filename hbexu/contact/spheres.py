@@ -1,9 +1,11 @@
-"""Contact spheres of the segments, derived from the subject's (scaled) GEBOD contact ellipsoids.
+"""Contact spheres of the segments, derived from the subject's (scaled) GEBOD contact ellipsoids: part of
+the model (the contact pairs of :mod:`hbexu.contact` and the scenarios use them; :mod:`hbexu.geometry` only
+draws them).
 
-The shipped table ``hbexu/data/contact_spheres.csv`` places a few spheres per segment in units of the
-segment's contact ellipsoid (see its header for the derivation), so the spheres follow the subject's
-anthropometry: 1-5 per segment, 52 in total, for Exudyn's pair contacts against vehicle meshes, the road
-markers) against vehicle meshes and the ground.
+The shipped table ``hbexu/data/contact_spheres.csv`` places a few spheres per side-free segment in units of
+the segment's contact ellipsoid (see its header for the derivation), so the spheres follow the subject's
+anthropometry: 32 rows, 1-5 spheres per segment, the limb rows serving left and right, so 52 spheres on the
+15 segments, for Exudyn's pair contacts against vehicle meshes, the road and each other.
 """
 
 from __future__ import annotations
@@ -15,10 +17,9 @@ from typing import Mapping
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from hbexu.bodies.segments import SEGMENT_NAMES, side_free_name
+from hbexu.bodies.segments import SEGMENT_NAMES, SIDE_FREE_SEGMENT_NAMES, lateral_sign, side_free_name
 from hbexu.data import parse_float, read_table, table_rows
 from hbexu.errors import HbexuInputError
-from hbexu.geometry.shapes import SHAPE_NAMES, lateral_sign
 from hbexu.subject import Subject
 
 CONTACT_FILE = "contact_spheres.csv"
@@ -84,7 +85,7 @@ class SphereRow:
 def sphere_rows(rows: list[Mapping[str, str]], source: str = CONTACT_FILE) -> tuple[SphereRow, ...]:
     """Validate the rows of a contact-sphere table."""
     result = []
-    for label, _, row in table_rows(rows, CONTACT_COLUMNS, source, "segment", SHAPE_NAMES):
+    for label, _, row in table_rows(rows, CONTACT_COLUMNS, source, "segment", SIDE_FREE_SEGMENT_NAMES):
         if row["region"] not in REGIONS:
             raise HbexuInputError(f"{source}: {label}: unknown region {row['region']!r}; allowed: {list(REGIONS)}")
         if row["radius_axis"] not in AXIS_INDEX:
@@ -94,7 +95,7 @@ def sphere_rows(rows: list[Mapping[str, str]], source: str = CONTACT_FILE) -> tu
         result.append(SphereRow(row["segment"], row["region"], centre,  # type: ignore[arg-type]
                                 parse_float(row["radius"], source, f"{label} radius", positive=True),
                                 row["radius_axis"]))
-    missing = [n for n in SHAPE_NAMES if n not in {r.shape for r in result}]
+    missing = [n for n in SIDE_FREE_SEGMENT_NAMES if n not in {r.shape for r in result}]
     if missing:
         raise HbexuInputError(f"{source}: no contact spheres for segment(s) {missing}")
     return tuple(result)
