@@ -11,13 +11,13 @@ from hbexu.assembly.formulation import Formulation, formulation_for
 from hbexu.assembly.model import HumanModel, build_model
 from hbexu.assembly.sensors import add_head_acceleration_sensor, add_segment_sensor
 from hbexu.assembly.state import joint_angles_rad, measured_stature_m, segment_poses
+from hbexu.bodies.pose import SegmentPose
 from hbexu.bodies.segments import SEGMENT_NAMES, SegmentParameters
 from hbexu.connectors.limits import limit_torque
 from hbexu.connectors.step import adams_step
 from hbexu.errors import (FailedResultError, HbexuInputError, HbexuOutputError, HbexuWarning, IncompleteResultError,
                           SolverFailure)
 from hbexu.joints.specs import JOINT_NAMES, AxisLimit, JointSpec, RevoluteJointSpec, SphericalJointSpec
-from hbexu.kinematics import SegmentPose
 from hbexu.posture import Posture, named_posture, standing
 from hbexu.simulation import RunInfo, SolverSettings, run
 from hbexu.subject import Subject, make_subject

@@ -2,37 +2,17 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
 from typing import Mapping
 
 import numpy as np
-from numpy.typing import ArrayLike, NDArray
+from numpy.typing import ArrayLike
 
+from hbexu.bodies.pose import SegmentPose
 from hbexu.bodies.segments import SegmentParameters
 from hbexu.joints.specs import JointSpec
 from hbexu.rotations import rot_z, rotation_vector_to_matrix
 
 ROOT_SEGMENT = "pelvis"
-
-
-@dataclass(frozen=True)
-class SegmentPose:
-    """Pose of a segment frame in the global frame.
-
-    Attributes
-    ----------
-    position_m : (3,) float
-        Global position of the segment CG (the frame origin), m.
-    rotation : (3, 3) float
-        Rotation matrix from the segment frame to the global frame.
-    """
-
-    position_m: NDArray[np.float64]
-    rotation: NDArray[np.float64]
-
-    def point(self, local_m: ArrayLike) -> NDArray[np.float64]:
-        """Global position of a point given in the segment frame, m."""
-        return self.position_m + self.rotation @ np.asarray(local_m, dtype=float)
 
 
 def pose_segments(joints: Mapping[str, JointSpec], joint_angles_rad: Mapping[str, ArrayLike],

@@ -6,8 +6,8 @@ import numpy as np
 
 from hbexu.assembly.formulation import formulation_named
 from hbexu.bodies.exudyn_bodies import add_segment_body
+from hbexu.bodies.pose import SegmentPose
 from hbexu.connectors.penalty import PenaltyJointParameters
-from hbexu.kinematics import SegmentPose
 from hbexu.rotations import rotation_vector_to_matrix
 from hbexu.units import STANDARD_GRAVITY_M_S2
 

@@ -8,11 +8,12 @@ import os
 import numpy as np
 import pytest
 
+from hbexu.bodies.pose import SegmentPose
 from hbexu.errors import HbexuInputError
+from hbexu.kinematics import place_on_floor
 from hbexu.render.camera import VIEW_NAMES, fit_camera, view_rotation
 from hbexu.render.command import add_render_command
 from hbexu.render.display import VirtualDisplay, display_answers, xvfb_path
-from hbexu.kinematics import SegmentPose, place_on_floor
 from hbexu.render.motion import motion_from_poses, save_motion
 from hbexu.render.renderer import RenderSettings
 

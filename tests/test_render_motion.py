@@ -10,9 +10,9 @@ from hbexu.errors import HbexuInputError
 from hbexu.kinematics import place_on_floor
 from hbexu.render.motion import load_motion, motion_from_poses, save_motion
 from render_checks import without_overlays
+from hbexu.bodies.pose import SegmentPose
 from hbexu.render.scene import render_motion
 from hbexu.rotations import rot_y
-from hbexu.kinematics import SegmentPose
 
 
 def tipping_motion(subject, count=8):

@@ -8,10 +8,11 @@ import numpy as np
 import pytest
 from PIL import Image
 
+from hbexu.bodies.pose import SegmentPose
 from hbexu.cli import main
 from hbexu.errors import HbexuInputError
 from hbexu.geometry.vehicle_graphics import VehiclePalette
-from hbexu.kinematics import SegmentPose, place_on_floor
+from hbexu.kinematics import place_on_floor
 from hbexu.render.key_frames import key_frame_name, render_key_frames
 from hbexu.render.motion import load_motion, motion_from_poses, save_motion
 from hbexu.render.scene import render_motion

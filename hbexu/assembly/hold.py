@@ -7,8 +7,8 @@ from typing import Any
 import numpy as np
 
 from hbexu.assembly.model import HumanModel
+from hbexu.bodies.pose import SegmentPose
 from hbexu.connectors.hold import add_ground_damping, add_posture_hold, add_support
-from hbexu.kinematics import SegmentPose
 from hbexu.rotations import rotation_vector_to_matrix
 
 

@@ -7,7 +7,8 @@ from typing import Any
 import numpy as np
 
 from hbexu.assembly.model import HumanModel
-from hbexu.kinematics import SegmentPose, body_height_range_m
+from hbexu.bodies.pose import SegmentPose
+from hbexu.kinematics import body_height_range_m
 from hbexu.rotations import matrix_to_rotation_vector
 
 CONFIGURATIONS = ("initial", "current")

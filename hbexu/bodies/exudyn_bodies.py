@@ -7,8 +7,8 @@ from typing import Any, NamedTuple
 import numpy as np
 from numpy.typing import ArrayLike
 
+from hbexu.bodies.pose import SegmentPose
 from hbexu.bodies.segments import SegmentParameters
-from hbexu.kinematics import SegmentPose
 from hbexu.rotations import matrix_to_rotation_vector
 
 

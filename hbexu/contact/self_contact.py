@@ -7,11 +7,11 @@ from typing import Mapping
 
 import numpy as np
 
+from hbexu.bodies.pose import SegmentPose
 from hbexu.bodies.segments import side_free_name
 from hbexu.contact.spheres import ContactSphere
 from hbexu.data import read_table, table_rows
 from hbexu.errors import HbexuInputError
-from hbexu.kinematics import SegmentPose
 from hbexu.subject import Subject
 
 SELF_CONTACT_FILE = "self_contact.csv"

@@ -31,9 +31,9 @@ from typing import Mapping, Sequence
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from hbexu.bodies.pose import SegmentPose
 from hbexu.bodies.segments import SEGMENT_NAMES
 from hbexu.errors import HbexuInputError
-from hbexu.kinematics import SegmentPose
 
 POSES_FILE = "poses.npz"
 VEHICLE_TRACK = "vehicle_position_m"

@@ -23,13 +23,13 @@ from typing import Any, Mapping, Sequence
 import numpy as np
 from numpy.typing import NDArray
 
+from hbexu.bodies.pose import SegmentPose
 from hbexu.errors import HbexuInputError
 from hbexu.files import atomic_write_bytes, output_dir
 from hbexu.geometry.graphics import Palette, add_floor_graphics, attach_segment_graphics
 from hbexu.geometry.meshes import segment_meshes
 from hbexu.geometry.vehicle_graphics import (VehiclePalette, add_road_graphics, add_vehicle_graphics,
                                              place_vehicle_graphics, vehicle_framing_points)
-from hbexu.kinematics import SegmentPose
 from hbexu.posture import Posture, standing
 from hbexu.render.camera import VIEW_NAMES, Camera, fit_camera
 from hbexu.render.motion import Motion

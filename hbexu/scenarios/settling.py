@@ -19,8 +19,8 @@ from typing import Any, Mapping
 import numpy as np
 
 from hbexu.assembly.formulation import Formulation, formulation_for
+from hbexu.bodies.pose import SegmentPose
 from hbexu.errors import HbexuInputError, SolverFailure
-from hbexu.kinematics import SegmentPose
 from hbexu.rotations import rot_z
 from hbexu.units import STANDARD_GRAVITY_M_S2 as GRAVITY_M_S2
 
