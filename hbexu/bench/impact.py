@@ -27,7 +27,7 @@ def impact_run(config: Any) -> dict[str, Any]:
     import exudyn as exu
 
     from hbexu.scenarios.checks import physical_checks
-    from hbexu.scenarios.impact import _collect, impact_metrics, solve
+    from hbexu.scenarios.impact import collect_channels, impact_metrics, solve
     from hbexu.scenarios.pedestrian_van import build_pedestrian_van
     from hbexu.simulation import exudyn_settings, release_system
 
@@ -45,7 +45,7 @@ def impact_run(config: Any) -> dict[str, Any]:
     if info is None or error:
         raise SolverFailure(f"the benchmark's run failed: {error}", float(mbs.systemData.GetTime()))
     solved = time.perf_counter()
-    channels, poses, zero = _collect(mbs, system)
+    channels, poses, zero = collect_channels(mbs, system)
     physical_checks(system, channels, poses, zero.simulation_time_s)
     timer = mbs.sys["dynamicSolver"].timer
     timers = {name: float(getattr(timer, name)) for name in SOLVE_PARTS}

@@ -67,8 +67,16 @@ def _resampled(time_s: np.ndarray, sample_time_s: list[float], values: list[np.n
     return np.column_stack([np.interp(time_s, sample_time_s, array[:, i]) for i in range(array.shape[1])])
 
 
-def _collect(mbs: Any, system: ImpactSystem) -> tuple[dict[str, Channel], dict[str, np.ndarray], TimeZero]:
-    """Channels and poses from the stored sensor data (up to where the run stopped), from time zero, and T0."""
+def collect_channels(mbs: Any, system: ImpactSystem) -> tuple[dict[str, Channel], dict[str, np.ndarray], TimeZero]:
+    """Channels, poses and time zero of a solved (or stopped) pedestrian-van run, from the stored sensor data.
+
+    The channels (each with its unit, SI) run up to the last sample at which every sensor is finite (a
+    diverged run is cut there), their times from time zero. The poses are the ``poses.npz`` arrays: times
+    from time zero at the pose interval, each segment's CG position (m) and rotation matrix (segment to
+    global), the van position (m), and the subject's stature (m) and mass (kg). Time zero is first vehicle
+    contact, or the start when the van never touches the body (:func:`hbexu.scenarios.time_zero.find_time_zero`).
+    Used by :func:`simulate_pedestrian_van` and the impact benchmark, so that both post-process a run alike.
+    """
     sensors = system.sensors
     subject = system.model.subject
 
@@ -294,7 +302,7 @@ def simulate_pedestrian_van(config: ImpactConfig, progress: Callable[[str], None
     mbs = exu.SystemContainer().AddSystem()
     system = build_pedestrian_van(mbs, config, progress)
     info, error = solve(mbs, system, config)
-    channels, poses, zero = _collect(mbs, system)
+    channels, poses, zero = collect_channels(mbs, system)
     checks, broken = physical_checks(system, channels, poses, zero.simulation_time_s)
     if error is None and broken:
         error = f"physically broken run: {broken}"
