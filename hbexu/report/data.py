@@ -13,14 +13,6 @@ from hbexu.errors import HbexuInputError
 from hbexu.report.blocks import Value
 from hbexu.subject import Subject
 
-#: channels the report plots; a result directory without them cannot be reported
-REQUIRED_CHANNELS = (
-    "head_acceleration_resultant_g", "head_acceleration_cfc1000_resultant_g", "head_contact_force_global",
-    "head_position_relative_to_van", "thorax_position_relative_to_van", "pelvis_position_relative_to_van",
-    "upper_neck_force_j211", "upper_neck_moment_j211", "right_knee_moment_j211", "left_knee_moment_j211",
-)
-
-
 @dataclass(frozen=True)
 class KeyInstant:
     """A moment of the impact shown in the images: label, time (s from T0) and the ``results.json`` key it comes
@@ -124,6 +116,7 @@ def load_report_data(result_dir: str | Path) -> ReportData:
     """
     from hbexu.kinematics import place_on_floor, standing_stature_m
     from hbexu.results import read_results
+    from hbexu.scenarios.outputs import channel_catalogue
     from hbexu.scenarios.registry import get_scenario, scenario_names
     from hbexu.subject import make_subject
     from hbexu.summary import model_summary
@@ -137,7 +130,8 @@ def load_report_data(result_dir: str | Path) -> ReportData:
     if results.get("status") != "completed":
         raise HbexuInputError(f"{directory}: the run did not complete ({results.get('error', 'no error recorded')}); "
                               f"a report needs a completed run")
-    missing = [name for name in REQUIRED_CHANNELS if name not in channels]
+    # a completed run writes every channel its scenario declares; the report plots some of them
+    missing = [name for name in channel_catalogue() if name not in channels]
     if missing:
         raise HbexuInputError(f"{directory}/channels.npz lacks channel(s) {missing}")
     end_s = results.get("configuration", {}).get("solver", {}).get("end_time_s")
