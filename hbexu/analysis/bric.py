@@ -15,8 +15,6 @@ from hbexu.analysis.injury_data import criteria_entry
 from hbexu.analysis.signals import Channel
 from hbexu.errors import HbexuInputError
 
-__all__ = ["BricResult", "bric", "bric_critical_values"]
-
 
 def bric_critical_values(name: str = "average_csdm_mps") -> tuple[float, float, float]:
     """The critical angular velocities about x, y, z (rad/s) of the set ``bric.critical_rad_per_s.<name>``."""

@@ -18,22 +18,6 @@ from hbexu.analysis.signals import Channel
 from hbexu.errors import HbexuInputError
 from hbexu.units import STANDARD_GRAVITY_M_S2
 
-__all__ = [
-    "HIC15_WINDOW_S",
-    "HIC36_WINDOW_S",
-    "STANDARD_GRAVITY_M_PER_S2",
-    "ClipResult",
-    "HicResult",
-    "Peak",
-    "ais3_probability_from_hic15",
-    "clip_3ms",
-    "exceedance_level",
-    "hic",
-    "hic15",
-    "hic36",
-    "peak",
-]
-
 #: Standard acceleration of gravity, m/s^2 (1 g; :data:`hbexu.units.STANDARD_GRAVITY_M_S2`).
 STANDARD_GRAVITY_M_PER_S2 = STANDARD_GRAVITY_M_S2
 #: Longest HIC window of HIC15, s.

@@ -27,18 +27,6 @@ from hbexu.analysis import _checks
 from hbexu.analysis.signals import Channel, uniform_sample_interval_s
 from hbexu.errors import HbexuInputError, HbexuWarning
 
-__all__ = [
-    "ISO_6487_K",
-    "SAE_J211_K",
-    "STANDARD_CFC_CLASSES",
-    "CfcCoefficients",
-    "SamplingRateWarning",
-    "cfc_coefficients",
-    "cfc_filter",
-    "cfc_filter_values",
-    "cfc_startup_padlen",
-]
-
 #: Design-frequency factor k of SAE J211-1 Appendix C.
 SAE_J211_K = 2.0775
 #: Design-frequency factor k of ISO 6487 Annex A, 1.25 * 5/3 = 2.08333...

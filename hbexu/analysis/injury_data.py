@@ -18,8 +18,6 @@ from typing import Any, Mapping
 from hbexu.analysis import _checks
 from hbexu.errors import HbexuInputError
 
-__all__ = ["RiskCurve", "criteria_entry", "risk_curve"]
-
 FORMS = ("logistic", "lognormal", "weibull", "prasad_mertz")
 
 

@@ -41,19 +41,6 @@ from hbexu.analysis.signals import Channel
 from hbexu.config import check_count
 from hbexu.errors import HbexuInputError
 
-__all__ = [
-    "FILTER_CLASS_LETTERS",
-    "HUMAN_MODEL_CODES",
-    "ChannelCode",
-    "IsoMmeLimits",
-    "IsoMmeChannel",
-    "IsoMmeTest",
-    "build_channel_code",
-    "filter_class_letter",
-    "read_isomme",
-    "write_isomme",
-]
-
 #: ISO-MME filter-class letter -> channel frequency class, Hz ("0" = unfiltered).
 FILTER_CLASS_LETTERS = MappingProxyType({"A": 1000, "B": 600, "C": 180, "D": 60})
 #: Fine location 3 codes of human body models (ISO/TS 13499 dummy codes).

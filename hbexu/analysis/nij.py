@@ -21,8 +21,6 @@ from hbexu.analysis.injury_data import criteria_entry
 from hbexu.analysis.signals import Channel
 from hbexu.errors import HbexuInputError
 
-__all__ = ["NijIntercepts", "NijResult", "nij", "nij_intercepts"]
-
 #: the four load cases: (name, tension, flexion)
 LOAD_CASES = (("tension_flexion", True, True), ("tension_extension", True, False),
               ("compression_flexion", False, True), ("compression_extension", False, False))

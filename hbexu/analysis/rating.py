@@ -32,15 +32,6 @@ from hbexu.analysis import _checks
 from hbexu.analysis.signals import Channel, resample_uniform
 from hbexu.errors import HbexuInputError
 
-__all__ = [
-    "Iso18571Parameters",
-    "Iso18571Rating",
-    "dtw_warping_path",
-    "iso18571_grade",
-    "iso18571_rating",
-    "iso18571_rating_values",
-]
-
 Grade = Literal["excellent", "good", "fair", "poor"]
 
 # Smoothing window of the slope score, samples (shorter, centred windows at the ends).

@@ -18,12 +18,6 @@ from numpy.typing import ArrayLike
 from hbexu.analysis import _checks
 from hbexu.errors import HbexuInputError
 
-__all__ = [
-    "Channel",
-    "resample_uniform",
-    "uniform_sample_interval_s",
-]
-
 #: Relative tolerance on the sample spacing below which sampling counts as
 #: uniform. Solver output times carry rounding of order 1e-15 relative; a
 #: genuinely irregular grid differs by far more.
