@@ -42,8 +42,8 @@ def _model(args: argparse.Namespace) -> int:
 
     from hbexu.assembly.model import build_model
     from hbexu.assembly.state import measured_stature_m
-    from hbexu.summary import model_summary, model_text
     from hbexu.subject import make_subject
+    from hbexu.summary import model_summary, model_text
 
     subject = make_subject(args.stature, args.mass)
     mbs = exu.SystemContainer().AddSystem()
@@ -137,7 +137,7 @@ def _simulate(args: argparse.Namespace) -> int:
 def _print_pedestrian_summary(document: dict[str, Any], config: Any) -> None:
     """The lines ``simulate`` prints of a pedestrian run: head peak, references, criteria, speed; to rest also
     the trajectory, throw and ground impact; and what --convergence and --checks found."""
-    from hbexu.validation_case import references_apply
+    from hbexu.scenarios.validation_case import references_apply
 
     reference = ""
     if references_apply(document["configuration"]):

@@ -77,14 +77,14 @@ class ReportData:
     @property
     def references_apply(self) -> bool:
         """Whether the run is the validation case, so that the experiment's and the paper's peaks are its
-        references (:mod:`hbexu.validation_case`)."""
-        from hbexu.validation_case import references_apply
+        references (:mod:`hbexu.scenarios.validation_case`)."""
+        from hbexu.scenarios.validation_case import references_apply
 
         return references_apply(self.get("configuration"))
 
     def differences_from_validation_case(self) -> str:
         """How the run differs from the validation case ("" when it is that case)."""
-        from hbexu.validation_case import differences_from_validation_case, differences_text
+        from hbexu.scenarios.validation_case import differences_from_validation_case, differences_text
 
         return differences_text(differences_from_validation_case(self.get("configuration")))
 

@@ -6,7 +6,7 @@ tests can check what a reader sees (which curve lies on top, that legends sit ou
 channels; every number written on a plot (peaks, reference values, the HIC window) is read from
 ``results.json``, times to 0.1 ms (the channels' sample interval) from time zero, first vehicle contact
 (:data:`TIME_LABEL`; the experiment's and the paper's peak times are drawn converted to it). The experiment's and the paper's peaks
-are drawn only when the run is the validation case (:mod:`hbexu.validation_case`).
+are drawn only when the run is the validation case (:mod:`hbexu.scenarios.validation_case`).
 """
 
 from __future__ import annotations

@@ -19,8 +19,8 @@ from hbexu.scenarios.outputs import ACCELEROMETERS, LOAD_CELLS, channel_metadata
 from hbexu.scenarios.pedestrian_van import (ImpactConfig, ImpactSystem, build_pedestrian_van, calibration_record,
                                             calibration_table)
 from hbexu.scenarios.time_zero import CONTACT_THRESHOLD_N, TimeZero, find_time_zero, from_time_zero, pose_indices
+from hbexu.scenarios.validation_case import references_apply
 from hbexu.simulation import RunInfo, release_system, run
-from hbexu.validation_case import references_apply
 
 G_M_S2 = STANDARD_GRAVITY_M_PER_S2
 
