@@ -8,7 +8,7 @@ from pathlib import Path
 
 from hbexu.results import atomic_write_bytes
 from hbexu.study.definition import Study
-from hbexu.study.table import StudyTable
+from hbexu.study_record import StudyTable
 
 #: (column, axis label) of the two panels
 CRITERIA = (("head_acceleration_peak_cfc1000_g", "head resultant acceleration peak (CFC 1000), g"),
