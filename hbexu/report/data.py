@@ -13,14 +13,6 @@ from hbexu.errors import HbexuInputError
 from hbexu.report.blocks import Value
 from hbexu.subject import Subject
 
-#: channels the report plots; a result directory without them cannot be reported
-REQUIRED_CHANNELS = (
-    "head_acceleration_resultant_g", "head_acceleration_cfc1000_resultant_g", "head_contact_force_global",
-    "head_position_relative_to_van", "thorax_position_relative_to_van", "pelvis_position_relative_to_van",
-    "upper_neck_force_j211", "upper_neck_moment_j211", "right_knee_moment_j211", "left_knee_moment_j211",
-)
-
-
 @dataclass(frozen=True)
 class KeyInstant:
     """A moment of the impact shown in the images: label, time (s from T0) and the ``results.json`` key it comes
@@ -85,14 +77,14 @@ class ReportData:
     @property
     def references_apply(self) -> bool:
         """Whether the run is the validation case, so that the experiment's and the paper's peaks are its
-        references (:mod:`hbexu.validation_case`)."""
-        from hbexu.validation_case import references_apply
+        references (:mod:`hbexu.scenarios.validation_case`)."""
+        from hbexu.scenarios.validation_case import references_apply
 
         return references_apply(self.get("configuration"))
 
     def differences_from_validation_case(self) -> str:
         """How the run differs from the validation case ("" when it is that case)."""
-        from hbexu.validation_case import differences_from_validation_case, differences_text
+        from hbexu.scenarios.validation_case import differences_from_validation_case, differences_text
 
         return differences_text(differences_from_validation_case(self.get("configuration")))
 
@@ -124,6 +116,7 @@ def load_report_data(result_dir: str | Path) -> ReportData:
     """
     from hbexu.kinematics import place_on_floor, standing_stature_m
     from hbexu.results import read_results
+    from hbexu.scenarios.outputs import channel_catalogue
     from hbexu.scenarios.registry import get_scenario, scenario_names
     from hbexu.subject import make_subject
     from hbexu.summary import model_summary
@@ -137,7 +130,8 @@ def load_report_data(result_dir: str | Path) -> ReportData:
     if results.get("status") != "completed":
         raise HbexuInputError(f"{directory}: the run did not complete ({results.get('error', 'no error recorded')}); "
                               f"a report needs a completed run")
-    missing = [name for name in REQUIRED_CHANNELS if name not in channels]
+    # a completed run writes every channel its scenario declares; the report plots some of them
+    missing = [name for name in channel_catalogue() if name not in channels]
     if missing:
         raise HbexuInputError(f"{directory}/channels.npz lacks channel(s) {missing}")
     end_s = results.get("configuration", {}).get("solver", {}).get("end_time_s")

@@ -11,16 +11,16 @@ import numpy as np
 from hbexu.analysis import STANDARD_GRAVITY_M_PER_S2, Channel, cfc_filter, clip_3ms, hic15, hic36, peak
 from hbexu.analysis.j211 import accelerometer_j211, local_to_j211, to_j211
 from hbexu.assembly.joint_loads import joint_load_on_child
+from hbexu.contact.spheres import contact_spheres
 from hbexu.data import data_text
 from hbexu.errors import SolverFailure
-from hbexu.geometry.contact import contact_spheres
 from hbexu.rotations import matrix_to_rotation_vector
+from hbexu.scenarios.outputs import ACCELEROMETERS, LOAD_CELLS, channel_metadata
 from hbexu.scenarios.pedestrian_van import (ImpactConfig, ImpactSystem, build_pedestrian_van, calibration_record,
                                             calibration_table)
-from hbexu.scenarios.outputs import ACCELEROMETERS, LOAD_CELLS, channel_metadata
 from hbexu.scenarios.time_zero import CONTACT_THRESHOLD_N, TimeZero, find_time_zero, from_time_zero, pose_indices
+from hbexu.scenarios.validation_case import references_apply
 from hbexu.simulation import RunInfo, release_system, run
-from hbexu.validation_case import references_apply
 
 G_M_S2 = STANDARD_GRAVITY_M_PER_S2
 
@@ -67,8 +67,16 @@ def _resampled(time_s: np.ndarray, sample_time_s: list[float], values: list[np.n
     return np.column_stack([np.interp(time_s, sample_time_s, array[:, i]) for i in range(array.shape[1])])
 
 
-def _collect(mbs: Any, system: ImpactSystem) -> tuple[dict[str, Channel], dict[str, np.ndarray], TimeZero]:
-    """Channels and poses from the stored sensor data (up to where the run stopped), from time zero, and T0."""
+def collect_channels(mbs: Any, system: ImpactSystem) -> tuple[dict[str, Channel], dict[str, np.ndarray], TimeZero]:
+    """Channels, poses and time zero of a solved (or stopped) pedestrian-van run, from the stored sensor data.
+
+    The channels (each with its unit, SI) run up to the last sample at which every sensor is finite (a
+    diverged run is cut there), their times from time zero. The poses are the ``poses.npz`` arrays: times
+    from time zero at the pose interval, each segment's CG position (m) and rotation matrix (segment to
+    global), the van position (m), and the subject's stature (m) and mass (kg). Time zero is first vehicle
+    contact, or the start when the van never touches the body (:func:`hbexu.scenarios.time_zero.find_time_zero`).
+    Used by :func:`simulate_pedestrian_van` and the impact benchmark, so that both post-process a run alike.
+    """
     sensors = system.sensors
     subject = system.model.subject
 
@@ -294,7 +302,7 @@ def simulate_pedestrian_van(config: ImpactConfig, progress: Callable[[str], None
     mbs = exu.SystemContainer().AddSystem()
     system = build_pedestrian_van(mbs, config, progress)
     info, error = solve(mbs, system, config)
-    channels, poses, zero = _collect(mbs, system)
+    channels, poses, zero = collect_channels(mbs, system)
     checks, broken = physical_checks(system, channels, poses, zero.simulation_time_s)
     if error is None and broken:
         error = f"physically broken run: {broken}"
