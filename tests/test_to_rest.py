@@ -124,7 +124,7 @@ def test_no_contact_sphere_centre_enters_the_vehicle(name, request):
     pose sample, no sphere centre lies inside the vehicle's side outline within its width."""
     from matplotlib.path import Path as OutlinePath
 
-    from hbexu.geometry.contact import contact_spheres
+    from hbexu.contact.spheres import contact_spheres
 
     result = request.getfixturevalue(name)
     geometry = result.config.vehicle.geometry()

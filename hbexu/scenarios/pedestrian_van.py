@@ -1,12 +1,15 @@
-"""The paper's validation case: a standing pedestrian struck from the side by a van at 28 km/h.
+"""The pedestrian scenarios: a standing pedestrian struck from the side by a vehicle; ``pedestrian-van``, the
+paper's validation case (the flat-front van at 28 km/h), and ``pedestrian-vehicle``, any vehicle
+(:mod:`hbexu.vehicles`), optionally to rest (:mod:`hbexu.scenarios.to_rest`).
 
-Global frame: x in the van's direction of travel, y to the left of it, z up; the road is z = 0 and the
-pedestrian's pelvis CG starts above the origin. The van's motion is imposed (as in the paper, its mass
-is insignificant compared with its guidance): x_van(t) = x0 + v0 t - a t^2 / 2 until it stops.
-The body stands settled on the road with its posture held until the van arrives (:mod:`hbexu.scenarios.settling`).
-The body's contact spheres (:mod:`hbexu.geometry.contact`) touch the van's front faces, the road and each
-other through Exudyn pair contacts (:mod:`hbexu.contact`): the region force-penetration curves in series,
-a restitution model, regularised Coulomb friction.
+Global frame: x in the vehicle's direction of travel, y to the left of it, z up; the road is z = 0 and the
+pedestrian's pelvis CG starts above the origin. The vehicle's motion is imposed (as in the paper, its mass
+is insignificant compared with its guidance; :mod:`hbexu.assembly.formulation`):
+x(t) = x0 + v0 t - a t^2 / 2 until it stops. The body stands settled on the road with its posture held until
+the vehicle arrives (:mod:`hbexu.scenarios.settling`). The body's contact spheres
+(:mod:`hbexu.contact.spheres`) touch the vehicle's front faces, the road and each other through Exudyn pair
+contacts (:mod:`hbexu.contact`): the region force-penetration curves in series, a restitution model,
+regularised Coulomb friction.
 """
 
 from __future__ import annotations
@@ -389,7 +392,6 @@ def build_pedestrian_van(mbs: Any, config: ImpactConfig,
     from hbexu.assembly.joint_loads import model_joint_load_sensors
     from hbexu.assembly.sensors import add_head_acceleration_sensor, add_segment_sensor
     from hbexu.contact.body import add_body_spheres, law_with_structure, self_contact_law
-    from hbexu.contact.laws import linear_curve
     from hbexu.contact.pairs import PairContacts, TriangleSurface
     from hbexu.contact.self_contact import self_contact_pairs
     from hbexu.scenarios.recorder import StepRecorder
