@@ -64,6 +64,13 @@ def test_impact_benchmark_prints_each_solver_path_and_where_the_solve_goes(capsy
         assert out.count(part) == 2, part
 
 
+def test_event_benchmark_prints_the_wall_time_per_simulated_second(capsys):
+    assert main(["bench", "event", "--vehicle", "mpv"]) == 0
+    out = capsys.readouterr().out
+    assert "the whole event to rest: mpv at 28 km/h braking at 7 m/s^2" in out
+    assert "s simulated (to rest) in" in out and "s per simulated second" in out and "where the solve goes" in out
+
+
 def test_a_closed_pipe_ends_quietly():
     # hbexu model --json | head -c 1: the reader goes away before the output is written
     process = subprocess.Popen([sys.executable, "-m", "hbexu", "model", "--json"], stdout=subprocess.PIPE,

@@ -46,3 +46,9 @@ def test_sizes_script_prints_a_completed_row(capsys):
     assert _main("sizes")(["--quick"]) == 0
     rows = capsys.readouterr().out.splitlines()
     assert len(rows) == 3 and rows[2].startswith("| 1.52 m, 50 kg | standing | left | ") and "FAILED" not in rows[2]
+
+
+def test_event_table_prints_a_row_to_rest(capsys):
+    assert _main("event_table")(["--quick"]) == 0
+    lines = capsys.readouterr().out.splitlines()
+    assert lines[0].startswith("| vehicle | km/h | trajectory") and lines[2].startswith("| family_car | 28 | wrap |")

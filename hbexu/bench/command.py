@@ -91,6 +91,34 @@ def _impact(args: argparse.Namespace) -> int:
     return 0
 
 
+def _event_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--vehicle", default="flat_front_van", help="a shipped vehicle or a vehicle file "
+                        "(flat_front_van)")
+    parser.add_argument("--speed-kmh", type=finite_float, default=28.0, help="vehicle speed, km/h (28)")
+    parser.add_argument("--repeats", type=positive_int, default=1, help="timed runs after a warm-up run (1)")
+
+
+def _event(args: argparse.Namespace) -> int:
+    from hbexu.bench.impact import impact_benchmark
+    from hbexu.scenarios.pedestrian_van import scenario_config
+    from hbexu.scenarios.to_rest import rest_settings
+
+    config = scenario_config("pedestrian-vehicle", {
+        "vehicle": {"name": args.vehicle, "speed_kmh": args.speed_kmh}, "event": {"to_rest": True},
+        "solver": {"end_time_s": rest_settings().default_end_time_s}})
+    result = impact_benchmark(config, args.repeats)
+    m = result["median"]
+    _print(f"the whole event to rest: {config.vehicle.name} at {config.vehicle.speed_kmh:g} km/h braking at "
+           f"{config.vehicle.deceleration_m_s2:g} m/s^2 (pedestrian-vehicle --to-rest); median of {args.repeats} "
+           f"run{'s' if args.repeats > 1 else ''} after a warm-up run")
+    _print(f"  {m['simulated_s']:.2f} s simulated (to rest) in {m['build_s'] + m['solve_s'] + m['postprocess_s']:.2f} s "
+           f"of wall time: {(m['build_s'] + m['solve_s'] + m['postprocess_s']) / m['simulated_s']:.2f} s per "
+           f"simulated second")
+    for line in impact_lines(config.solver.solver, True, result):
+        _print(line)
+    return 0
+
+
 def _study_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--cases", type=positive_int, default=8, help="cases of the study: van speeds from "
                         "20 km/h in steps of 2 km/h (8)")
@@ -124,6 +152,8 @@ BENCHMARKS = {
                        _timing_arguments, _model),
     "impact": Benchmark("the pedestrian-van validation impact: steps/s, real-time factor and where the time goes, "
                         "per solver path", _impact_arguments, _impact),
+    "event": Benchmark("the whole pedestrian-vehicle event to rest (vehicle, flight, ground, slide): wall time "
+                       "per simulated second and where the time goes", _event_arguments, _event),
     "study": Benchmark("parameter-study throughput (cases per minute) with 1 and 2 Dask workers",
                        _study_arguments, _study),
 }

@@ -53,10 +53,13 @@ def impact_run(config: Any) -> dict[str, Any]:
     release_system(mbs)
     impact_metrics(config, channels, zero)
     finished = time.perf_counter()
-    solve_s, nominal = info.wall_time_s, config.solver.steps
+    # a run to rest stops before end_time_s: count the steps and the real-time factor of the time it ran
+    solve_s = info.wall_time_s
+    nominal = int(round(info.end_time_s / config.solver.time_step_s))
     return {"build_s": built - started, "solve_s": solve_s, "postprocess_s": finished - solved,
             "steps_nominal": nominal, "steps_taken": info.steps, "steps_per_second": nominal / solve_s,
-            "steps_taken_per_second": info.steps / solve_s, "real_time_factor": config.solver.end_time_s / solve_s,
+            "steps_taken_per_second": info.steps / solve_s, "real_time_factor": info.end_time_s / solve_s,
+            "simulated_s": info.end_time_s,
             "between_s": info.between_time_s, "exudyn_timers_s": timers,
             "other_s": solve_s - info.between_time_s - sum(timers.values()),
             "refined_time_s": system.recorder.refined_time_s, "pairs": pairs.count, "pair_objects": pairs.object_count}
