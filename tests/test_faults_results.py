@@ -40,7 +40,7 @@ def result(label: float) -> tuple[dict, dict, dict]:
     """A small result whose every number says which run it belongs to (``label``)."""
     time = np.arange(5) * 1e-3
     channels = {"head_acceleration_g": Channel("head_acceleration_g", "g", time, np.full((5, 3), label)),
-                "van_speed": Channel("van_speed", "m/s", time, np.full(5, label))}
+                "vehicle_speed": Channel("vehicle_speed", "m/s", time, np.full(5, label))}
     document = {"scenario": "pedestrian-van", "status": "completed", "peak_g": label}
     return document, channels, pose_arrays(label)
 
@@ -58,7 +58,7 @@ def seen_label(directory) -> float | None:
         with pytest.raises(IncompleteResultError):
             load_motion(directory)
         return None
-    labels = {document["peak_g"], float(channels["van_speed"].values[0]),
+    labels = {document["peak_g"], float(channels["vehicle_speed"].values[0]),
               float(np.unique(channels["head_acceleration_g"].values)[0]),
               float(load_motion(directory).positions_m["pelvis"][0, 0] - pose_arrays(0.0)["pelvis_position_m"][0, 0])}
     assert len({round(v, 9) for v in labels}) == 1, f"a mixture of runs: {labels}"

@@ -166,8 +166,8 @@ def test_the_van_brakes_to_rest_during_an_impact_and_stays_there(solver):
     result = simulate_pedestrian_van(config)
     assert result.error is None
     v0, a = config.vehicle.speed_kmh * KMH_TO_M_S, config.vehicle.deceleration_m_s2
-    time_s = result.channels["van_speed"].time_s + result.metrics["time_zero"]["simulation_time_s"]
-    speed, position = result.channels["van_speed"].values, result.channels["van_position_x"].values
+    time_s = result.channels["vehicle_speed"].time_s + result.metrics["time_zero"]["simulation_time_s"]
+    speed, position = result.channels["vehicle_speed"].values, result.channels["vehicle_position_x"].values
     stop, slip = v0 / a, a * config.solver.time_step_s
     assert time_s[0] == pytest.approx(0.0, abs=1e-12) and time_s[-1] > stop + 0.2
     assert np.max(np.abs(speed[time_s > stop + 0.002])) < slip

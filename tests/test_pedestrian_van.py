@@ -45,21 +45,21 @@ def test_the_body_stands_at_rest_on_the_road_when_the_van_arrives(default_run):
 
 def test_van_follows_the_imposed_motion(default_run):
     config = default_run.config
-    time_s = default_run.channels["van_position_x"].time_s + default_run.metrics["time_zero"]["simulation_time_s"]
+    time_s = default_run.channels["vehicle_position_x"].time_s + default_run.metrics["time_zero"]["simulation_time_s"]
     v0, a = config.vehicle.speed_kmh * KMH_TO_M_S, config.vehicle.deceleration_m_s2
-    position = default_run.channels["van_position_x"].values
+    position = default_run.channels["vehicle_position_x"].values
     np.testing.assert_allclose(position - position[0], v0 * (time_s - time_s[0]) - 0.5 * a * (time_s**2 - time_s[0]**2),
                                atol=1e-4)
-    np.testing.assert_allclose(default_run.channels["van_speed"].values, v0 - a * time_s, atol=1e-4)
+    np.testing.assert_allclose(default_run.channels["vehicle_speed"].values, v0 - a * time_s, atol=1e-4)
 
 
 def test_implicit_van_on_its_translational_joint_follows_the_imposed_motion_exactly():
     config = ImpactConfig().replace(solver={"solver": "generalized_alpha", "end_time_s": 0.02})
     result = simulate_pedestrian_van(config)
     assert result.error is None
-    time_s = result.channels["van_position_x"].time_s - result.channels["van_position_x"].time_s[0]
+    time_s = result.channels["vehicle_position_x"].time_s - result.channels["vehicle_position_x"].time_s[0]
     v0, a = config.vehicle.speed_kmh * KMH_TO_M_S, config.vehicle.deceleration_m_s2
-    displacement = result.channels["van_position_x"].values - result.channels["van_position_x"].values[0]
+    displacement = result.channels["vehicle_position_x"].values - result.channels["vehicle_position_x"].values[0]
     np.testing.assert_allclose(displacement, v0 * (time_s - time_s[0]) - 0.5 * a * (time_s**2 - time_s[0]**2), atol=1e-9)
 
 
@@ -258,7 +258,7 @@ def test_pooled_pair_objects_give_the_run_of_one_object_per_pair(default_run, mo
     assert pooled.metrics["contact_pair_objects"] < 0.5 * pooled.metrics["contact_pairs"]
     assert pooled.metrics["contact_pool_shortfalls"] == 0 == default_run.metrics["contact_pool_shortfalls"]
     assert pooled.metrics["contact_switchings"] == one_each.metrics["contact_switchings"]
-    for name in ("head_acceleration_global", "head_position_relative_to_van", "body_contact_force_global",
+    for name in ("head_acceleration_global", "head_position_relative_to_vehicle", "body_contact_force_global",
                  "road_contact_force_global"):
         np.testing.assert_allclose(pooled.channels[name].values, one_each.channels[name].values, rtol=1e-9, atol=1e-9)
 
@@ -285,7 +285,7 @@ def test_struck_side_right_is_the_mirror_image(default_run):
     mirrored = simulate_pedestrian_van(default_run.config.replace(pedestrian={"struck_side": "right"}))
     assert mirrored.metrics["head_acceleration_peak_cfc1000_g"] == pytest.approx(
         default_run.metrics["head_acceleration_peak_cfc1000_g"], rel=0.02)
-    head, head_mirrored = (r.channels["head_position_relative_to_van"].values for r in (default_run, mirrored))
+    head, head_mirrored = (r.channels["head_position_relative_to_vehicle"].values for r in (default_run, mirrored))
     np.testing.assert_allclose(head_mirrored * [1, -1, 1], head, atol=0.01)
 
 
@@ -379,11 +379,11 @@ def test_results_are_written_with_configuration_versions_and_channels(default_ru
         assert float(arrays["time_zero_simulation_time_s"]) == stored["time_zero"]["simulation_time_s"]
         assert "first vehicle contact" in str(arrays["time_zero_definition"])
     frame = read_channels_dataframe(out)
-    assert frame.index.name == "time_s [s from T0]" and frame.index[0] == channels["van_speed"].time_s[0]
+    assert frame.index.name == "time_s [s from T0]" and frame.index[0] == channels["vehicle_speed"].time_s[0]
     assert list(frame.columns) == header[1:]
     np.testing.assert_array_equal(frame["upper_neck_force_j211_z [N]"].to_numpy(),
                                   channels["upper_neck_force_j211"].values[:, 2])
-    assert frame.loc[0.0, "van_speed [m/s]"] == channels["van_speed"].values[channels["van_speed"].time_s == 0.0][0]
+    assert frame.loc[0.0, "vehicle_speed [m/s]"] == channels["vehicle_speed"].values[channels["vehicle_speed"].time_s == 0.0][0]
     assert frame.attrs["units"]["upper_neck_moment_j211"] == "N m"
     assert frame.attrs["time_zero"] == stored["time_zero"]
     with np.load(out / "poses.npz", allow_pickle=False) as poses:

@@ -41,8 +41,8 @@ def test_the_body_ends_at_rest_on_the_road_after_its_head_strikes_the_ground(nam
     pelvis = result.poses["pelvis_position_m"]
     assert pelvis[-1, 2] < 0.3 and np.linalg.norm(np.diff(pelvis[-20:], axis=0), axis=1).max() < 1e-3 * 0.1 * 2
     # the vehicle has stopped and stays stopped (no reversing under the braking load)
-    assert abs(result.channels["van_speed"].values[-1]) < 0.01
-    assert result.channels["van_speed"].values.min() > -0.01
+    assert abs(result.channels["vehicle_speed"].values[-1]) < 0.01
+    assert result.channels["vehicle_speed"].values.min() > -0.01
     # the ground impact comes after the vehicle impact, at a speed of a fall from about head height or more
     assert m["ground_impact_time_s"] > m["head_impact_time_s"] > 0
     assert m["ground_impact_head_speed_m_s"] > np.sqrt(2 * 9.81 * 0.5)

@@ -16,7 +16,7 @@ def _check(entry_id):
 
 
 def _metrics(**values):
-    return {"projection_van_impact_speed_m_s": 7.76, **values}
+    return {"projection_vehicle_impact_speed_m_s": 7.76, **values}
 
 
 def test_every_check_has_its_entry_with_a_citation_and_a_status():

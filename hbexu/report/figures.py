@@ -181,7 +181,7 @@ def _vehicle_outline(data: ReportData) -> np.ndarray:
 def draw_trajectories(data: ReportData, figure: Any) -> None:
     """Head, thorax and pelvis CG paths in the van frame (side view x-z) and their components against time."""
     names = ("head", "thorax", "pelvis")
-    channels = {n: data.channels[f"{n}_position_relative_to_van"] for n in names}
+    channels = {n: data.channels[f"{n}_position_relative_to_vehicle"] for n in names}
     instants = data.key_instants()
     path, components = figure.subplots(1, 2, width_ratios=[1.0, 1.25])
     outline = _vehicle_outline(data)

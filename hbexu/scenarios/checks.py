@@ -44,7 +44,7 @@ def energy_balance(channels: Mapping[str, Channel]) -> dict[str, Any]:
     """
     time_s = channels["body_kinetic_energy"].time_s
     energy = channels["body_kinetic_energy"].values + channels["body_potential_energy"].values
-    power = channels["body_contact_force_global"].values[:, 0] * channels["van_speed"].values
+    power = channels["body_contact_force_global"].values[:, 0] * channels["vehicle_speed"].values
     work = _cumulative_trapezoid(power, time_s)
     excess = energy - energy[0] - work
     tolerance = ENERGY_TOLERANCE_RELATIVE * float(np.max(np.abs(work), initial=0.0)) + ENERGY_TOLERANCE_J
@@ -131,15 +131,15 @@ def projection(system: Any, channels: Mapping[str, Channel], poses: Mapping[str,
         return {}
     ended = bool(touched[-1] < len(time_s) - 1)
     index = int(touched[-1] + 1) if ended else len(time_s) - 1
-    van = channels["van_speed"]
+    van = channels["vehicle_speed"]
     van_speed = float(np.interp(time_s[index], van.time_s, van.values))
     impact_speed = float(np.interp(time_s[touched[0]], van.time_s, van.values))
     speed = float(np.linalg.norm(velocity[index, :2]))
     return {"projection_time_s": float(time_s[index]), "projection_contact_ended": ended,
-            "projection_speed_m_s": speed, "projection_van_speed_m_s": van_speed,
-            "projection_van_impact_speed_m_s": impact_speed,
+            "projection_speed_m_s": speed, "projection_vehicle_speed_m_s": van_speed,
+            "projection_vehicle_impact_speed_m_s": impact_speed,
             "projection_speed_ratio_to_impact_speed": speed / impact_speed if impact_speed > 0 else None,
-            "projection_speed_relative_to_van_m_s": speed - van_speed,
+            "projection_speed_relative_to_vehicle_m_s": speed - van_speed,
             "body_cg_speed_max_m_s": float(np.linalg.norm(velocity[:, :2], axis=1).max())}
 
 

@@ -103,20 +103,20 @@ def collect_channels(mbs: Any, system: ImpactSystem) -> tuple[dict[str, Channel]
 
     rotations = {name: values(f"{name}_rotation").reshape(-1, 3, 3) for name in system.model.bodies}
     gravity = np.asarray(system.model.gravity_m_s2)
-    van_position, van_velocity = values("van_position"), values("van_velocity")
-    add("van_position_x", "m", van_position[:, 0])
-    add("van_speed", "m/s", van_velocity[:, 0])
+    van_position, van_velocity = values("vehicle_position"), values("vehicle_velocity")
+    add("vehicle_position_x", "m", van_position[:, 0])
+    add("vehicle_speed", "m/s", van_velocity[:, 0])
     for segment in ACCELEROMETERS:
         global_acceleration = values(f"{segment}_acceleration")
         add(f"{segment}_acceleration_global", "m/s^2", global_acceleration)
         add(f"{segment}_acceleration_j211", "m/s^2", local_to_j211(values(f"{segment}_acceleration_local")))
         add(f"{segment}_accelerometer_j211", "m/s^2", accelerometer_j211(global_acceleration, gravity, rotations[segment]))
-        add(f"{segment}_position_relative_to_van", "m", values(f"{segment}_position") - van_position)
+        add(f"{segment}_position_relative_to_vehicle", "m", values(f"{segment}_position") - van_position)
     add("head_angular_velocity_global", "rad/s", values("head_angular_velocity"))
     add("head_angular_velocity_j211", "rad/s", local_to_j211(values("head_angular_velocity_local")))
-    head_velocity = np.gradient(channels["head_position_relative_to_van"].values, time_s, axis=0) if count > 1 \
+    head_velocity = np.gradient(channels["head_position_relative_to_vehicle"].values, time_s, axis=0) if count > 1 \
         else np.zeros((count, 3))
-    add("head_velocity_relative_to_van", "m/s", head_velocity)
+    add("head_velocity_relative_to_vehicle", "m/s", head_velocity)
 
     on_child = {}
     for cell in LOAD_CELLS:
@@ -136,7 +136,7 @@ def collect_channels(mbs: Any, system: ImpactSystem) -> tuple[dict[str, Channel]
     head_vehicle = _resampled(time_s, recorder.time_s, recorder.head_vehicle_force_N)
     if system.vehicle_motion.balance_gives_force:
         # the heavy van's own balance gives the contact force on it at the channel rate
-        on_van = system.vehicle_motion.contact_force_N(time_s, van_position, van_velocity, values("van_acceleration"))
+        on_van = system.vehicle_motion.contact_force_N(time_s, van_position, van_velocity, values("vehicle_acceleration"))
         body_vehicle = -on_van - head_vehicle
     else:
         body_vehicle = _resampled(time_s, recorder.time_s, recorder.body_vehicle_force_N)
@@ -149,7 +149,7 @@ def collect_channels(mbs: Any, system: ImpactSystem) -> tuple[dict[str, Channel]
         add("body_" + key[:-2], "J", _resampled(time_s, recorder.time_s, getattr(recorder, key))[:, 0])
 
     head_sphere = contact_spheres(subject)["head"][0].centre_m
-    add("head_sphere_relative_to_van", "m", channels["head_position_relative_to_van"].values +
+    add("head_sphere_relative_to_vehicle", "m", channels["head_position_relative_to_vehicle"].values +
         np.einsum("nij,j->ni", rotations["head"], head_sphere))
     for name, joint in subject.joints.items():
         relative = np.einsum("nji,njk->nik", rotations[joint.parent], rotations[joint.child])
@@ -220,11 +220,11 @@ def impact_metrics(config: ImpactConfig, channels: Mapping[str, Channel], zero: 
     head_speed = None
     if head_contact_s is not None:
         index = int(np.searchsorted(time_s, head_contact_s))
-        head_speed = float(np.linalg.norm(channels["head_velocity_relative_to_van"].values[max(index - 1, 0)]))
+        head_speed = float(np.linalg.norm(channels["head_velocity_relative_to_vehicle"].values[max(index - 1, 0)]))
     after = time_s >= (head_contact_s if head_contact_s is not None else np.inf)
     peak_index = int(np.argmax(np.where(after, head_force, -1.0))) if after.any() else None
     peak_force = float(head_force[peak_index]) if peak_index is not None else 0.0
-    strike = strike_point(config, channels["head_sphere_relative_to_van"].values[peak_index]) \
+    strike = strike_point(config, channels["head_sphere_relative_to_vehicle"].values[peak_index]) \
         if peak_index is not None else None
 
     references = reference_values()

@@ -6,8 +6,8 @@ One declaration serves the sensors (:mod:`hbexu.scenarios.pedestrian_van`), the 
 ``results.json`` and ``channels.npz`` (:func:`channel_metadata`), the ISO-MME export and the comparison with a
 test (:mod:`hbexu.exchange`).
 
-Frames: *global* is x along the van's travel, y to its left, z up; *van* is the van frame (origin on the road
-below the van's foremost bumper point, axes parallel to the global ones); a segment's *J211* frame is x
+Frames: *global* is x along the vehicle's travel, y to its left, z up; *vehicle* is the vehicle frame (origin
+on the road below the vehicle's foremost bumper point, axes parallel to the global ones); a segment's *J211* frame is x
 forward, y right, z down, turning with the segment (:mod:`hbexu.analysis.j211`). Every time axis runs from
 time zero, first vehicle contact (:mod:`hbexu.scenarios.time_zero`).
 """
@@ -23,8 +23,9 @@ from hbexu.errors import HbexuInputError
 from hbexu.units import STANDARD_GRAVITY_M_S2 as G_M_S2
 
 FRAMES = {
-    "global": "global axes: x along the van's travel, y to its left, z up",
-    "van": "van frame: origin on the road below the van's foremost bumper point, x along its travel, y left, z up",
+    "global": "global axes: x along the vehicle's travel, y to its left, z up",
+    "vehicle": "vehicle frame: origin on the road below the vehicle's foremost bumper point, x along its travel, y left, "
+               "z up",
     "scalar": "no frame (a scalar)",
     "joint": "joint frame (the parent's standing frame): rotation vector of the child relative to the parent",
 }
@@ -79,7 +80,7 @@ class IsoMmeExport:
 
     ``components`` are the ISO directions of the channel's columns (X, Y, Z; a scalar channel has one); with
     ``resultant`` an R channel is added. ``scale`` converts the channel's unit to ``unit``; ``axes`` turns
-    van-frame vectors into the vehicle's J211 axes (x forward, y right, z down)."""
+    vehicle-frame vectors into the vehicle's J211 axes (x forward, y right, z down)."""
 
     main_location: str
     fine_location_1: str
@@ -177,18 +178,19 @@ def _catalogue(joint_names: tuple[str, ...]) -> dict[str, ChannelInfo]:
                     "head angular velocity (for BrIC: filtered CFC 60 there)", 1000,
                     (IsoMmeExport("HEAD", "00", "AV", 1000, "rad/s"),)),
         *(info for cell in LOAD_CELLS for info in _load_cell(cell)),
-        ChannelInfo("van_position_x", "m", "global", "van reference point (foremost bumper point) x", None,
+        ChannelInfo("vehicle_position_x", "m", "global", "vehicle reference point (foremost bumper point) x", None,
                     (IsoMmeExport("VEHC", "00", "DS", None, "m", test_object="1", dummy="00", components=("X",)),)),
-        ChannelInfo("van_speed", "m/s", "global", "van speed along x", None,
+        ChannelInfo("vehicle_speed", "m/s", "global", "vehicle speed along x", None,
                     (IsoMmeExport("VEHC", "00", "VE", None, "m/s", test_object="1", dummy="00", components=("X",)),)),
-        ChannelInfo("head_velocity_relative_to_van", "m/s", "van", "head CG velocity relative to the van"),
-        ChannelInfo("head_sphere_relative_to_van", "m", "van", "centre of the head's contact sphere relative to the van"),
+        ChannelInfo("head_velocity_relative_to_vehicle", "m/s", "vehicle", "head CG velocity relative to the vehicle"),
+        ChannelInfo("head_sphere_relative_to_vehicle", "m", "vehicle",
+                    "centre of the head's contact sphere relative to the vehicle"),
         ChannelInfo("head_contact_force_global", "N", "global",
                     "all contact forces on the head, from its Newton-Euler balance: m a - m g - neck force"),
         ChannelInfo("head_contact_force_resultant", "N", "scalar", "resultant of head_contact_force_global"),
         ChannelInfo("head_vehicle_contact_force_global", "N", "global",
-                    "head-van pair forces on the head, sampled with the pair switching (1 kHz), interpolated"),
-        ChannelInfo("body_contact_force_global", "N", "global", "every van contact force on the body (head included)"),
+                    "head-vehicle pair forces on the head, sampled with the pair switching (1 kHz), interpolated"),
+        ChannelInfo("body_contact_force_global", "N", "global", "every vehicle contact force on the body (head included)"),
         ChannelInfo("road_contact_force_global", "N", "global", "every road contact force on the body"),
         ChannelInfo("head_road_contact_force_global", "N", "global",
                     "head-road pair forces on the head, sampled with the pair switching (1 kHz), interpolated"),
@@ -198,7 +200,7 @@ def _catalogue(joint_names: tuple[str, ...]) -> dict[str, ChannelInfo]:
     location = {"head": "HEAD", "thorax": "CHST", "pelvis": "PELV"}
     for segment in ACCELEROMETERS:
         infos.append(ChannelInfo(
-            f"{segment}_position_relative_to_van", "m", "van", f"{segment} CG position relative to the van "
+            f"{segment}_position_relative_to_vehicle", "m", "vehicle", f"{segment} CG position relative to the vehicle "
             "(ISO-MME: in the vehicle's J211 axes, x forward, y right, z down)", None,
             (IsoMmeExport(location[segment], "00", "DS", None, "m", axes=_VEHICLE_J211),)))
     for joint in joint_names:

@@ -471,8 +471,8 @@ def build_pedestrian_van(mbs: Any, config: ImpactConfig,
     for quantity, variable in (("position", exu.OutputVariableType.Position),
                                ("velocity", exu.OutputVariableType.Velocity),
                                ("acceleration", exu.OutputVariableType.Acceleration)):
-        sensors[f"van_{quantity}"] = mbs.AddSensor(SensorBody(
-            name=f"van_{quantity}", bodyNumber=van_body, storeInternal=True, writeToFile=False,
+        sensors[f"vehicle_{quantity}"] = mbs.AddSensor(SensorBody(
+            name=f"vehicle_{quantity}", bodyNumber=van_body, storeInternal=True, writeToFile=False,
             outputVariableType=variable))
 
     loads = {cell.joint: model_joint_load_sensors(mbs, model, cell.joint) for cell in LOAD_CELLS}

@@ -124,8 +124,8 @@ def event_metrics(channels: Mapping[str, Channel], head_acceleration_cfc1000_g: 
     metrics["ground_impact_head_acceleration_peak_cfc1000_time_s"] = None
     metrics["ground_impact_hic15"] = None
     if ground is not None:
-        head = channels["head_position_relative_to_van"]
-        vehicle_x = channels["van_position_x"].values
+        head = channels["head_position_relative_to_vehicle"]
+        vehicle_x = channels["vehicle_position_x"].values
         position = head.values + np.column_stack([vehicle_x, np.zeros((len(vehicle_x), 2))])
         velocity = np.gradient(position, head.time_s, axis=0)
         index = int(np.searchsorted(head.time_s, ground))
@@ -137,7 +137,7 @@ def event_metrics(channels: Mapping[str, Channel], head_acceleration_cfc1000_g: 
             metrics["ground_impact_head_acceleration_peak_cfc1000_time_s"] = top.time_s
             metrics["ground_impact_hic15"] = hic15(window).value
     metrics["trajectory_class"] = trajectory_class(geometry, float(at_contact[2]), at_end,
-                                                   float(channels["van_position_x"].values[-1]))
+                                                   float(channels["vehicle_position_x"].values[-1]))
     metrics["vehicle_leading_edge_height_m"] = geometry.leading_edge_height_m()
     return metrics
 

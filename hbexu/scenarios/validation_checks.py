@@ -48,7 +48,7 @@ CHECKS: tuple[Check, ...] = (
     Check("wad_head_flat_front_derived", "head wrap-around distance / stature",
           lambda m, c: m["head_strike_wrap_around_distance_m"] / c.pedestrian.stature_m),
     Check("head_impact_speed_ratio_flat_front", "head impact speed relative to the vehicle / its impact speed",
-          lambda m, c: m["head_impact_speed_m_s"] / m["projection_van_impact_speed_m_s"]),
+          lambda m, c: m["head_impact_speed_m_s"] / m["projection_vehicle_impact_speed_m_s"]),
     Check("hit_suv_40kmh", "head impact time (from first contact) at most an SUV's",
           lambda m, c: m["head_impact_time_s"], kind="upper",
           note="a flat front strikes the torso at once and needs less wrap than an SUV: shorter"),
