@@ -137,3 +137,24 @@ def test_no_contact_sphere_centre_enters_the_vehicle(name, request):
             centre = poses[f"{segment}_position_m"] + poses[f"{segment}_rotation"] @ sphere.centre_m - vehicle
             inside = body.contains_points(centre[:, [0, 2]]) & (np.abs(centre[:, 1]) < 0.5 * geometry.width_m)
             assert not inside.any(), f"{segment} sphere centre inside the {name} at t = {poses['time_s'][inside][0]} s"
+
+
+def test_the_command_line_runs_to_rest_and_the_report_shows_the_event(tmp_path, capsys):
+    from hbexu.cli import main
+    from hbexu.report.data import load_report_data
+    from hbexu.report.sections import event_section
+    import json
+
+    out = tmp_path / "mpv"
+    assert main(["simulate", "pedestrian-vehicle", "--vehicle", "mpv", "--to-rest", "--quiet", "--out", str(out)]) == 0
+    printed = capsys.readouterr().out
+    results = json.loads((out / "results.json").read_text())
+    assert results["scenario"] == "pedestrian-vehicle" and results["configuration"]["event"]["to_rest"]
+    assert results["configuration"]["solver"]["end_time_s"] == 5.0  # --to-rest's longest run
+    assert f"{results['trajectory_class']}: thrown {results['throw_distance_m']:.2f} m" in printed
+    data = load_report_data(out)
+    assert data.vehicle_description == "a generic mpv (mpv)"
+    section = event_section(data, {})
+    shown = {value.key: value.value for value in section.values()}
+    for key in ("throw_distance_m", "rest_time_s", "ground_impact_hic15", "vehicle_leading_edge_height_m"):
+        assert shown[key] == results[key]

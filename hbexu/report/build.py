@@ -56,21 +56,27 @@ def make_figures(data: ReportData) -> tuple[Figure, ...]:
     return rendered_figures(data) + tuple(plot(data) for plot in PLOTS)
 
 
+def _title(data: ReportData) -> str:
+    if data.get("scenario") == "pedestrian-van":
+        return TITLE
+    return f"Pedestrian-vehicle impact: {data.vehicle_description}"
+
+
 def _subtitle(data: ReportData) -> str:
     configuration = data.get("configuration")
     return (f"{data.subject.name}, struck on the {data.struck_side} side at {configuration['vehicle']['speed_kmh']:g} km/h "
-            f"by a flat-front van (the validation case of the paper)")
+            f"by {data.vehicle_description}" + (" (the validation case of the paper)" if data.references_apply else ""))
 
 
 def build_report(result_dir: str | Path, figures: Sequence[Figure] | None = None,
                  generated: datetime.datetime | None = None, studies: Sequence[str | Path] = (),
                  uncertainty: str | Path | None = None) -> Report:
-    """Build the report of a pedestrian-van result directory (see :func:`load_report_data`).
+    """Build the report of a pedestrian scenario's result directory (see :func:`load_report_data`).
 
     Parameters
     ----------
     result_dir : path
-        Written by ``hbexu simulate pedestrian-van``.
+        Written by ``hbexu simulate pedestrian-van`` (or ``pedestrian-vehicle``).
     figures : sequence of Figure, optional
         Figures made before (by name); by default :func:`make_figures` makes them (renders with Exudyn).
     generated : datetime, optional
@@ -102,7 +108,7 @@ def build_report(result_dir: str | Path, figures: Sequence[Figure] | None = None
     generator = f"hbexu {__version__}"
     footer = f"{generator} report, generated {stamp}"
     subtitle = _subtitle(data)
-    html = report_html(sections, TITLE, subtitle, footer, generator)
+    html = report_html(sections, _title(data), subtitle, footer, generator)
     layout = report_pdf(html)
     placed = {figure.name: figure for section in sections for figure in section.figures()}
     return Report(sections, tuple({**{f.name: f for f in made}, **placed}.values()), html, layout.pdf,

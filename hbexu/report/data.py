@@ -75,6 +75,16 @@ class ReportData:
         return Value(key, self.get(key), scale, decimals, unit, signed)
 
     @property
+    def vehicle_description(self) -> str:
+        """``"a flat-front van"`` for the seed's vehicle, else its kind and name (``"a generic suv (suv)"``)."""
+        from hbexu.vehicles.catalog import SEED_VEHICLE, load_vehicle
+
+        name = str(self.get("configuration.vehicle.name"))
+        if name == SEED_VEHICLE:
+            return "a flat-front van"
+        return f"a {load_vehicle(name).kind.replace('_', ' ')} ({name})"
+
+    @property
     def references_apply(self) -> bool:
         """Whether the run is the validation case, so that the experiment's and the paper's peaks are its
         references (:mod:`hbexu.scenarios.validation_case`)."""
@@ -90,7 +100,7 @@ class ReportData:
 
     @property
     def struck_side(self) -> str:
-        """``"left"`` or ``"right"``: the pedestrian's side facing the van."""
+        """``"left"`` or ``"right"``: the pedestrian's side facing the vehicle."""
         return str(self.get("configuration.pedestrian.struck_side"))
 
     def key_instants(self) -> tuple[KeyInstant, ...]:
@@ -135,7 +145,7 @@ def load_report_data(result_dir: str | Path) -> ReportData:
     if missing:
         raise HbexuInputError(f"{directory}/channels.npz lacks channel(s) {missing}")
     end_s = results.get("configuration", {}).get("solver", {}).get("end_time_s")
-    for key, what in (("first_vehicle_contact_time_s", "the van never touches the pedestrian"),
+    for key, what in (("first_vehicle_contact_time_s", "the vehicle never touches the pedestrian"),
                       ("head_first_contact_time_s", "the head strikes nothing")):
         if results.get(key) is None:
             raise HbexuInputError(f"{directory}: {what} within the simulated {end_s} s ({key} is null); the report "

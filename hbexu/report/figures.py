@@ -179,7 +179,7 @@ def _vehicle_outline(data: ReportData) -> np.ndarray:
 
 
 def draw_trajectories(data: ReportData, figure: Any) -> None:
-    """Head, thorax and pelvis CG paths in the van frame (side view x-z) and their components against time."""
+    """Head, thorax and pelvis CG paths in the vehicle frame (side view x-z) and their components against time."""
     names = ("head", "thorax", "pelvis")
     channels = {n: data.channels[f"{n}_position_relative_to_vehicle"] for n in names}
     instants = data.key_instants()
@@ -200,7 +200,7 @@ def draw_trajectories(data: ReportData, figure: Any) -> None:
     path.set_aspect("equal", adjustable="datalim")
     path.set_xlabel("x, direction of travel [m]")
     path.set_ylabel("z, height above the road [m]")
-    path.set_title("side view, van frame", loc="left")
+    path.set_title("side view, vehicle frame", loc="left")
     handles, labels = path.get_legend_handles_labels()
     _below(figure, handles, labels, 4)
     for name, channel in channels.items():
@@ -208,14 +208,14 @@ def draw_trajectories(data: ReportData, figure: Any) -> None:
             components.plot(_ms(channel.time_s), channel.values[:, index], style, color=SEGMENT_COLOURS[name],
                             label=f"{name} {axis}")
     components.set_xlabel(TIME_LABEL)
-    components.set_ylabel("position relative to the van [m]")
+    components.set_ylabel("position relative to the vehicle [m]")
     _whole_run(components, channels["head"].time_s)
     _above(components, "components: x solid, y dotted, z dashed")
 
 
 def trajectories_figure(data: ReportData) -> Figure:
-    """Head, thorax and pelvis CG paths in the van frame and their components against time."""
-    return Figure("trajectories", "Head, thorax and pelvis CG relative to the van (van frame: origin on the road below "
+    """Head, thorax and pelvis CG paths in the vehicle frame and their components against time."""
+    return Figure("trajectories", "Head, thorax and pelvis CG relative to the vehicle (vehicle frame: origin on the road below "
                   "the foremost bumper point, x in the direction of travel, y to the left, z up).",
                   plotted(draw_trajectories, data, 4.6))
 
@@ -309,7 +309,7 @@ def draw_head_contact_force(data: ReportData, figure: Any) -> None:
     zoom.set_ylabel("contact force [kN]")
     if body is not None:
         overview.plot(_ms(body.time_s), np.linalg.norm(body.values, axis=1) / 1000.0, color=BODY_COLOUR, lw=1.0,
-                      zorder=2, label="whole body, van and road (resultant of the sum)")
+                      zorder=2, label="whole body, vehicle and road (resultant of the sum)")
     overview.plot(_ms(head.time_s), resultant_kn, color=MODEL_COLOUR, lw=1.4, zorder=4)
     _whole_run(overview, head.time_s)
     overview.set_title("whole run", loc="left")
@@ -323,8 +323,8 @@ def draw_head_contact_force(data: ReportData, figure: Any) -> None:
 
 def head_contact_force_figure(data: ReportData) -> Figure:
     """Head contact force around the head impact and, over the whole run, head and body contact forces."""
-    return Figure("head_contact_force", "Contact force on the head (van, from the head's sphere-triangle pairs, "
-                  "global frame; drawn on top) and the vector sum of all contact forces on the body (van and road).",
+    return Figure("head_contact_force", "Contact force on the head (vehicle, from the head's sphere-triangle pairs, "
+                  "global frame; drawn on top) and the vector sum of all contact forces on the body (vehicle and road).",
                   plotted(draw_head_contact_force, data, 3.5))
 
 

@@ -74,7 +74,7 @@ def _rows(data: ReportData) -> list[tuple[Text, ...]]:
         ("head wrap-around distance (WAD)", (data.value("head_strike_wrap_around_distance_m", 1.0, 2, "m"),),
          ("head strike at ", data.value("head_strike_height_m", 1.0, 2, "m"), " height, ",
           str(data.get("head_strike_region")).replace("_", " ")),
-         "along the van's contour from the ground (GTR 9), at the head's peak contact force"),
+         "along the vehicle's contour from the ground (GTR 9), at the head's peak contact force"),
     ]
     return rows
 

@@ -112,12 +112,14 @@ def summary_section(data: ReportData, figures: Mapping[str, Figure]) -> Section:
         "and the paper's peaks are references for the validation case only and are not shown)")
     intro = Paragraph((
         f"{case}: a standing pedestrian, ", data.value("configuration.pedestrian.stature_m", 1.0, 2, "m"), ", ",
-        data.value("configuration.pedestrian.mass_kg", 1.0, 1, "kg"), f", struck on the {data.struck_side} side by a "
-        "flat-front van at ", data.value("configuration.vehicle.speed_kmh", 1.0, 1, "km/h"), " braking at ",
+        data.value("configuration.pedestrian.mass_kg", 1.0, 1, "kg"), f", struck on the {data.struck_side} side by "
+        f"{data.vehicle_description} at ", data.value("configuration.vehicle.speed_kmh", 1.0, 1, "km/h"), " braking at ",
         data.value("configuration.vehicle.deceleration_m_s2", 1.0, 2, "m/s²"), ". The measured signal is the resultant "
         "acceleration of the head centre of gravity, read as test data are (CFC 1000, SAE J211-1). Simulated ",
-        data.value("configuration.solver.end_time_s", MS, 0, "ms"), " with ", str(data.get("configuration.solver.solver"))
-        .replace("_", " "), ", time step ", data.value("configuration.solver.time_step_s", MS, 3, "ms"), "."))
+        data.value("configuration.solver.end_time_s", MS, 0, "ms"),
+        " at most, until the body was at rest on the road" if data.has("trajectory_class") else "",
+        " with ", str(data.get("configuration.solver.solver")).replace("_", " "), ", time step ",
+        data.value("configuration.solver.time_step_s", MS, 3, "ms"), "."))
     fit = _fit_paragraph(data)
     blocks: list[Block] = [intro, *([fit] if fit else []),
                            Table("Result at a glance", ("quantity", "value"), tuple(rows)),
@@ -196,7 +198,7 @@ def model_section(data: ReportData, figures: Mapping[str, Figure]) -> Section:
 def impact_section(data: ReportData, figures: Mapping[str, Figure]) -> Section:
     """Time histories of the impact."""
     first = Paragraph(("Every time is from time zero (T0), first vehicle contact as SAE J211 sets it for tests: the "
-                       "first sample with a body-van contact force of 50 N or more, ",
+                       "first sample with a body-vehicle contact force of 50 N or more, ",
                        _ms(data, "time_zero.simulation_time_s", 1), " after the start of the simulation (which is at ",
                        _ms(data, "time_zero.simulation_start_time_s", 1), "). Head contact from ",
                        _ms(data, "head_first_contact_time_s", 1), ", peak head acceleration at ",
@@ -204,6 +206,36 @@ def impact_section(data: ReportData, figures: Mapping[str, Figure]) -> Section:
     names = ("animation", "head_acceleration", "head_contact_force", "trajectories", "joint_angles_neck_trunk",
              "joint_angles_limbs", "loads")
     return Section("impact", "The impact", (first, *(_figure(figures, name) for name in names)))
+
+
+def event_section(data: ReportData, figures: Mapping[str, Figure]) -> Section | None:
+    """A run to rest (``--to-rest``): the trajectory, the throw, the rest and the head's ground impact (None for
+    a run that stops at the end time)."""
+    if not data.has("trajectory_class"):
+        return None
+    rows: list[tuple[Text, ...]] = [
+        ("trajectory class", str(data.get("trajectory_class")),
+         "Ravani et al. (1981): forward projection when the front's leading edge is above the body's CG at first "
+         "contact, wrap when below, fender or roof vault when the body comes to rest behind the front"),
+        ("vehicle front's leading edge", data.value("vehicle_leading_edge_height_m", 1.0, 2, "m"),
+         "the top of its steep part"),
+        ("throw distance", data.value("throw_distance_m", 1.0, 2, "m"),
+         "whole-body CG at first contact to its rest position, horizontal"),
+        ("at rest", (data.value("rest_time_s", 1.0, 2, "s"), " after T0") if data.get("at_rest") else
+         "not by the end of the run", str(data.get("rest_criterion")))]
+    if data.get("ground_impact_time_s") is not None:
+        rows += [
+            ("head ground impact", (_ms(data, "ground_impact_time_s"), " after T0, at ",
+                                    data.value("ground_impact_head_speed_m_s", 1.0, 1, "m/s")),
+             "the head's first road contact force of 10 N or more; head CG speed, global"),
+            ("ground impact: head peak, CFC 1000", (_g(data, "ground_impact_head_acceleration_peak_cfc1000_g"),),
+             "from 5 ms before the ground impact to the end (the vehicle-impact criteria are taken before it)"),
+            ("ground impact: HIC15", (data.value("ground_impact_hic15", decimals=0),),
+             "the road is rigid: the head's own curve is the only compliance")]
+    else:
+        rows.append(("head ground impact", "none", "the head never touched the road"))
+    table = Table("The whole event to rest", ("quantity", "value", "how"), tuple(rows), wrap=(2,))
+    return Section("event", "The whole event", (table,))
 
 
 def _peak_table(data: ReportData) -> Table:
@@ -245,16 +277,17 @@ def _criteria_table(data: ReportData) -> Table:
         ("HIC36", (data.value("hic36", decimals=0),), ("window ", _ms(data, "hic36_t1_s"), " to ", _ms(data, "hic36_t2_s"))),
         ("3 ms clip", _g(data, "head_3ms_clip_g"), str(data.get("head_3ms_clip_method"))),
         ("3 ms clip, continuous interval", _g(data, "head_3ms_clip_continuous_g"), "longest single interval of 3 ms"),
-        ("first vehicle contact (T0)", _ms(data, "first_vehicle_contact_time_s"), "body-van force 50 N or more"),
-        ("head first contact", _ms(data, "head_first_contact_time_s"), "head-van force 50 N or more"),
+        ("first vehicle contact (T0)", _ms(data, "first_vehicle_contact_time_s"), "body-vehicle force 50 N or more"),
+        ("head first contact", _ms(data, "head_first_contact_time_s"), "head-vehicle force 50 N or more"),
         ("head impact time", _ms(data, "head_impact_time_s"), "head first contact after the first vehicle contact"),
-        ("head impact speed", data.value("head_impact_speed_m_s", 1.0, 2, "m/s"), "head CG relative to the van, "
+        ("head impact speed", data.value("head_impact_speed_m_s", 1.0, 2, "m/s"), "head CG relative to the vehicle, "
                                                                                    "just before head contact"),
         ("head contact force, peak", data.value("head_contact_force_peak_N", 1e-3, 2, "kN"), "resultant"),
         ("head deformation, peak", data.value("head_deformation_peak_m", MM, 2, "mm"),
          "the head's loading curve at the peak force"),
         ("vehicle deformation, peak", data.value("vehicle_deformation_peak_m", MM, 2, "mm"),
-         f"peak force / stiffness of the struck van zone ({str(data.get('head_strike_region')).replace('_', ' ')})"),
+         f"the struck vehicle zone's loading curve at the peak force "
+         f"({str(data.get('head_strike_region')).replace('_', ' ')})"),
     ]
     return Table("Head criteria and head impact", ("criterion", "value", "definition"), tuple(rows), wrap=(2,),
                  note="From the CFC 1000 resultant head CG acceleration (hbexu.analysis); times from T0. The other "
@@ -313,10 +346,10 @@ def _plausibility_block(data: ReportData) -> list[Block]:
 def _time_origin_paragraph(data: ReportData) -> Paragraph:
     """Time zero, and how the experiment's clock relates to it."""
     text: list[Text] = ["Time origin. Every time here counts from time zero (T0), first vehicle contact as SAE J211 "
-                        "sets it: the first sample with a body-van force of 50 N or more, ",
+                        "sets it: the first sample with a body-vehicle force of 50 N or more, ",
                         _ms(data, "time_zero.simulation_time_s"), " after the start of the simulation. The "
                         "experiment does not say when its clock starts. The fitted gap encodes the assumption that it "
-                        "starts when the van is ", data.value("configuration.vehicle.initial_gap_m", MM, 1, "mm"),
+                        "starts when the vehicle is ", data.value("configuration.vehicle.initial_gap_m", MM, 1, "mm"),
                         " from the body, at the start of the simulation, ",
                         _ms(data, "experiment_time_origin_s", signed=True), " from T0 (experiment_time_origin_s)"]
     if data.references_apply:
@@ -474,13 +507,14 @@ def provenance_section(data: ReportData, figures: Mapping[str, Figure]) -> Secti
     return Section("provenance", "Appendix: provenance of the data", tuple(blocks))
 
 
-SectionFunction = Callable[[ReportData, Mapping[str, Figure]], Section]
-SECTIONS: tuple[SectionFunction, ...] = (summary_section, model_section, impact_section, validation_section,
-                                         injury_section, run_section, provenance_section)
+SectionFunction = Callable[[ReportData, Mapping[str, Figure]], "Section | None"]
+SECTIONS: tuple[SectionFunction, ...] = (summary_section, model_section, impact_section, event_section,
+                                         validation_section, injury_section, run_section, provenance_section)
 
 
 def build_sections(data: ReportData, figures: Sequence[Figure],
                    sections: Sequence[SectionFunction] = SECTIONS) -> tuple[Section, ...]:
     """The report's sections in reading order; ``figures`` are every figure the sections place, by name."""
     by_name: dict[str, Any] = {figure.name: figure for figure in figures}
-    return tuple(section(data, by_name) for section in sections)
+    built = (section(data, by_name) for section in sections)
+    return tuple(section for section in built if section is not None)  # a section that does not apply is None
