@@ -1,6 +1,6 @@
-"""The scenario registry: a scenario of one's own, registered in a test, runs through ``hbexu simulate`` and
-``hbexu sweep`` (the registry is what they read); the report refuses a scenario it does not cover; the
-pedestrian scenarios' configurations."""
+"""The scenario registry: a scenario of one's own, registered in a test, runs through ``hbexu simulate``,
+``hbexu sweep`` and ``hbexu report`` (the registry is what they read); the pedestrian scenarios'
+configurations."""
 
 from __future__ import annotations
 
@@ -120,11 +120,26 @@ def test_a_registered_scenario_runs_through_a_sweep(drop, tmp_path):
     assert ends == pytest.approx([h - 0.5 * G * 0.25 for h in (1.0, 2.0, 4.0)], rel=1e-9)
 
 
-def test_the_report_names_the_scenarios_it_covers(drop, tmp_path, capsys):
-    main(["simulate", "drop", "--out", str(tmp_path / "out"), "--quiet"])
-    assert main(["report", str(tmp_path / "out")]) == 2
-    assert "the report covers the scenarios ['pedestrian-van', 'pedestrian-vehicle'], this result is 'drop'" in \
+def test_a_registered_scenario_runs_through_report(drop, tmp_path, capsys):
+    """A scenario without a report of its own gets the generic one: its numbers, a plot of every channel, the
+    run; the pedestrian report's data loader names the scenarios it covers."""
+    from pypdf import PdfReader
+
+    from hbexu.report.data import load_report_data
+
+    assert main(["simulate", "drop", "--out", str(tmp_path / "out"), "--quiet"]) == 0
+    assert main(["report", str(tmp_path / "out")]) == 0
+    html = (tmp_path / "out" / "report.html").read_text()
+    end = json.loads((tmp_path / "out" / "results.json").read_text())["height_end_m"]
+    assert "Scenario drop" in html and f"{end:.6g}" in html and "Channel height (m) against time." in html
+    text = "".join(page.extract_text() for page in PdfReader(tmp_path / "out" / "report.pdf").pages)
+    assert "height_end_m" in text
+    assert main(["report", str(tmp_path / "out"), "--uncertainty", str(tmp_path)]) == 2
+    assert "--study and --uncertainty belong to the pedestrian scenarios' report, not to 'drop'" in \
         capsys.readouterr().err
+    with pytest.raises(HbexuInputError, match=r"the report covers the scenarios \['pedestrian-van', "
+                                              r"'pedestrian-vehicle'\], this result is 'drop'"):
+        load_report_data(tmp_path / "out")
 
 
 def test_a_name_is_registered_once_and_an_unknown_one_lists_the_registered(drop):

@@ -37,7 +37,8 @@ class Scenario:
     channels : callable
         result -> the channels written to ``channels.npz`` (name -> :class:`hbexu.analysis.Channel`).
     reported : bool
-        Whether ``hbexu report`` covers its results.
+        Whether ``hbexu report`` gives its results the pedestrian report (model, impact, validation, criteria);
+        the others get the generic one (:mod:`hbexu.report.generic`: every number, every channel, the run).
     """
 
     name: str
