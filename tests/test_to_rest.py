@@ -154,7 +154,11 @@ def test_the_command_line_runs_to_rest_and_the_report_shows_the_event(tmp_path, 
     assert f"{results['trajectory_class']}: thrown {results['throw_distance_m']:.2f} m" in printed
     data = load_report_data(out)
     assert data.vehicle_description == "a generic mpv (mpv)"
-    section = event_section(data, {})
+    from hbexu.report.figures import event_figure
+
+    figure = event_figure(data)
+    assert figure.name == "event" and figure.image.startswith(b"\x89PNG")
+    section = event_section(data, {"event": figure})
     shown = {value.key: value.value for value in section.values()}
     for key in ("throw_distance_m", "rest_time_s", "ground_impact_hic15", "vehicle_leading_edge_height_m"):
         assert shown[key] == results[key]

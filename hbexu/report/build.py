@@ -53,7 +53,8 @@ def make_figures(data: ReportData) -> tuple[Figure, ...]:
     from hbexu.report.figures import PLOTS
     from hbexu.report.images import rendered_figures
 
-    return rendered_figures(data) + tuple(plot(data) for plot in PLOTS)
+    plots = (plot(data) for plot in PLOTS)
+    return rendered_figures(data) + tuple(figure for figure in plots if figure is not None)  # None: not this run's
 
 
 def _title(data: ReportData) -> str:

@@ -366,5 +366,49 @@ def loads_figure(data: ReportData) -> Figure:
                   "Kerrigan et al. (2003), all CFC 600.", plotted(draw_loads, data, 3.6))
 
 
+def draw_event(data: ReportData, figure: Any) -> None:
+    """The whole event to rest: head and pelvis CG paths on the road (global side view) with the vehicle at
+    first contact and at the end, and the head's CFC 1000 resultant with its vehicle and ground impacts."""
+    path, head = figure.subplots(1, 2, width_ratios=[1.4, 1.0])
+    vehicle_x = data.channels["vehicle_position_x"].values
+    outline = _vehicle_outline(data)
+    for index, style, label in ((0, "-", "vehicle front at the start of the run"), (-1, "--", "vehicle front at the end")):
+        path.plot(outline[:, 0] + vehicle_x[index], outline[:, 1], style, color=VAN_COLOUR, lw=1.0, label=label)
+    for name in ("head", "pelvis"):
+        channel = data.channels[f"{name}_position_relative_to_vehicle"]
+        path.plot(channel.values[:, 0] + vehicle_x, channel.values[:, 2], color=SEGMENT_COLOURS[name],
+                  label=f"{name} CG")
+    rest = data.get("rest_position_m")
+    path.plot(rest[0], rest[2], "X", color="#c0392b", ms=7, label="body CG at rest")
+    path.axhline(0.0, color="#444444", lw=0.8)
+    path.set_ylim(-0.1, max(2.2, float(np.max(outline[:, 1])) + 0.3))  # heights to scale of the road, not equal
+    path.set_xlabel("x, direction of travel, global [m]")
+    path.set_ylabel("z, height above the road [m]")
+    path.set_title(f"side view, global: {data.get('trajectory_class')}, thrown {data.get('throw_distance_m'):.2f} m",
+                   loc="left")
+    handles, labels = path.get_legend_handles_labels()
+    _below(figure, handles, labels, 4)
+    filtered = data.channels["head_acceleration_cfc1000_resultant_g"]
+    head.plot(filtered.time_s, filtered.values, color=SEGMENT_COLOURS["head"], lw=1.0)
+    ground = data.get("ground_impact_time_s")
+    if ground is not None:
+        head.axvline(ground, color="#c0392b", lw=0.8, ls=":")
+        head.annotate("head ground impact", (ground, float(np.max(filtered.values))), fontsize=8, color="#c0392b",
+                      ha="left", va="top")
+    head.set_xlabel("time from first vehicle contact, T0 [s]")
+    head.set_ylabel("head CG acceleration, CFC 1000 [g]")
+    head.set_title("head, the whole event", loc="left")
+
+
+def event_figure(data: ReportData) -> Figure | None:
+    """The whole event to rest (a run with ``--to-rest``; None otherwise)."""
+    if not data.has("trajectory_class"):
+        return None
+    return Figure("event", "The whole event to rest: head and pelvis CG paths over the road (global frame, side view) "
+                  "with the vehicle's front at the start and at the end of the run, the body's rest position, and "
+                  "the head's CFC 1000 resultant acceleration through the vehicle and the ground impacts.",
+                  plotted(draw_event, data, 4.4))
+
+
 PLOTS = (head_acceleration_figure, head_contact_force_figure, trajectories_figure, neck_trunk_angles_figure,
-         limb_angles_figure, loads_figure)
+         limb_angles_figure, loads_figure, event_figure)

@@ -235,7 +235,7 @@ def event_section(data: ReportData, figures: Mapping[str, Figure]) -> Section | 
     else:
         rows.append(("head ground impact", "none", "the head never touched the road"))
     table = Table("The whole event to rest", ("quantity", "value", "how"), tuple(rows), wrap=(2,))
-    return Section("event", "The whole event", (table,))
+    return Section("event", "The whole event", (table, _figure(figures, "event")))
 
 
 def _peak_table(data: ReportData) -> Table:
