@@ -80,10 +80,6 @@ def _impact_config(args: argparse.Namespace):
         value = getattr(args, option, None)
         if value is not None and value is not False:
             mapping.setdefault(section, {})[key] = value
-    if mapping.get("event", {}).get("to_rest") and "end_time_s" not in mapping.get("solver", {}):
-        from hbexu.scenarios.to_rest import rest_settings
-
-        mapping.setdefault("solver", {})["end_time_s"] = rest_settings().default_end_time_s
     return get_scenario(args.scenario).configure(mapping)
 
 

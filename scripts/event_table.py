@@ -23,7 +23,7 @@ def row(vehicle: str, speed_kmh: float) -> tuple[str, ...]:
     from hbexu.scenarios.pedestrian_van import scenario_config
 
     config = scenario_config("pedestrian-vehicle", {"vehicle": {"name": vehicle, "speed_kmh": speed_kmh},
-                                                    "event": {"to_rest": True}, "solver": {"end_time_s": 5.0}})
+                                                    "event": {"to_rest": True}})
     started = time.perf_counter()
     result = simulate_pedestrian_van(config)
     wall = time.perf_counter() - started

@@ -167,6 +167,10 @@ def test_the_generic_scenario_needs_a_vehicle_and_brakes_hard_unless_told():
     assert slow.vehicle.deceleration_m_s2 == 2.0
     with pytest.raises(HbexuInputError, match="unknown vehicle 'tram'"):
         scenario_config("pedestrian-vehicle", {"vehicle": {"name": "tram"}})
+    with pytest.raises(HbexuInputError, match=r"solver must be a table \(write \[solver\]"):
+        scenario_config("pedestrian-vehicle", {"vehicle": {"name": "suv"}, "solver": 5})
+    rest = scenario_config("pedestrian-vehicle", {"vehicle": {"name": "suv"}, "event": {"to_rest": True}})
+    assert rest.solver.end_time_s == 5.0  # event_to_rest.toml's longest run, for every caller
 
 
 def test_another_vehicle_takes_its_own_values_unless_given():

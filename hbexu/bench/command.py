@@ -101,11 +101,9 @@ def _event_arguments(parser: argparse.ArgumentParser) -> None:
 def _event(args: argparse.Namespace) -> int:
     from hbexu.bench.impact import impact_benchmark
     from hbexu.scenarios.pedestrian_van import scenario_config
-    from hbexu.scenarios.to_rest import rest_settings
 
     config = scenario_config("pedestrian-vehicle", {
-        "vehicle": {"name": args.vehicle, "speed_kmh": args.speed_kmh}, "event": {"to_rest": True},
-        "solver": {"end_time_s": rest_settings().default_end_time_s}})
+        "vehicle": {"name": args.vehicle, "speed_kmh": args.speed_kmh}, "event": {"to_rest": True}})
     result = impact_benchmark(config, args.repeats)
     m = result["median"]
     _print(f"the whole event to rest: {config.vehicle.name} at {config.vehicle.speed_kmh:g} km/h braking at "

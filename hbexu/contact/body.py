@@ -13,7 +13,7 @@ import numpy as np
 
 from hbexu.bodies.segments import side_free_name
 from hbexu.contact.laws import ContactLaw, LoadingCurve, contact_law, linear_curve
-from hbexu.contact.pairs import Sphere
+from hbexu.contact.pairs import MAX_ONSET_FRACTION, Sphere
 from hbexu.contact.spheres import ContactSphere
 from hbexu.data import data_text, read_table
 from hbexu.errors import HbexuInputError
@@ -84,13 +84,17 @@ def body_contact_data() -> BodyContactData:
     for key, value in restitution.items():
         if not 0 < value <= 1:
             raise HbexuInputError(f"{CONTACT_FILE}: restitution.{key} must be in (0, 1], got {value}")
+    fraction = float(table["bottoming"]["fraction"])
+    if not 0 < fraction <= MAX_ONSET_FRACTION:
+        raise HbexuInputError(f"{CONTACT_FILE}: bottoming.fraction must be in (0, {MAX_ONSET_FRACTION:g}] (the deepest "
+                              f"layer onset the pair contacts take), got {fraction}")
     return BodyContactData(
         segment_curve=MappingProxyType(dict(table["segments"])), foot_road_curve=table["road"]["foot"],
         road_stiffness_N_per_m=float(table["road"]["stiffness_N_per_m"]),
         restitution=MappingProxyType(restitution), self_contact_friction=float(table["friction"]["self_contact"]),
         switching_period_s=float(table["switching"]["period_s"]),
         switching_margin_m=float(table["switching"]["margin_m"]),
-        bottoming_fraction=float(table["bottoming"]["fraction"]),
+        bottoming_fraction=fraction,
         bottoming_stiffness_N_per_m=float(table["bottoming"]["stiffness_N_per_m"]))
 
 

@@ -279,11 +279,11 @@ class PairContacts:
         pool = self._pool(sphere.segment, group, "triangle", (body,), surface.marker, full=full_pool)
         slowest = minimum_impact_speed_m_s(law, sphere.mass_kg, self.reference_speed_m_s)
         centre = tuple(float(c) for c in sphere.centre_local_m)
-        layers = law.layers
-        # the stop layer's pairs have objects of their own: they are near whenever the sphere presses on the
-        # surface, and would otherwise take the objects its law's layers need
-        stop_pool = self._pool(sphere.segment, group, "triangle", (body,), surface.marker, "_stop")
+        layers, stop_pool = law.layers, None
         if bottoming is not None:
+            # the stop layer's pairs have objects of their own: they are near whenever the sphere presses on the
+            # surface, and would otherwise take the objects its law's layers need
+            stop_pool = self._pool(sphere.segment, group, "triangle", (body,), surface.marker, "_stop")
             layers = (*layers, Layer(bottoming[0] * sphere.radius_m, bottoming[1], 1.0))
         for triangle_index, (points, edges) in enumerate(zip(surface.triangles_m, surface.include_edges)):
             for layer_index, layer in enumerate(layers):
@@ -297,8 +297,8 @@ class PairContacts:
                 name = f"{sphere.segment}_s{sphere_id}_{surface.name}_t{triangle_index}_l{layer_index}"
                 self._st.append((sphere_id, surface_id, triangle_index, radius))
                 self._st_pairs.append(_Pair(name, group, stop_pool if stop else pool, parameters, (centre,)))
-                self._frequency.append(design_frequency_rad_s(law, sphere.mass_kg) if layer_index < len(law.layers)
-                                       else float(np.sqrt(layer.stiffness / sphere.mass_kg)))
+                self._frequency.append(float(np.sqrt(layer.stiffness / sphere.mass_kg)) if stop
+                                       else design_frequency_rad_s(law, sphere.mass_kg))
 
     def add_sphere_pair(self, a: Sphere, b: Sphere, law: ContactLaw, group: str) -> None:
         """Pairs of two spheres of different segments (one per layer)."""

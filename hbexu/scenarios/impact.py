@@ -322,15 +322,16 @@ def _event_metrics(system: ImpactSystem, channels: Mapping[str, Channel], poses:
                    zero: TimeZero) -> dict[str, Any]:
     """A run to rest: the vehicle-impact metrics up to shortly before the head's ground impact, then the
     event's (:func:`hbexu.scenarios.to_rest.event_metrics`) with the ground impact's head criteria."""
-    from hbexu.scenarios.to_rest import event_metrics, vehicle_phase
+    from hbexu.scenarios.to_rest import event_metrics, ground_impact_time_s, vehicle_phase
 
     config = system.config
-    metrics = impact_metrics(config, vehicle_phase(channels), zero)
+    ground = ground_impact_time_s(channels)
+    metrics = impact_metrics(config, vehicle_phase(channels, ground), zero)
     watch = system.recorder.rest_watch
     rest_s = None if watch.rest_time_s is None else watch.rest_time_s - zero.simulation_time_s
     filtered = head_acceleration_g(channels)[1].resultant()
     masses = {name: segment.mass_kg for name, segment in system.model.subject.segments.items()}
-    metrics.update(event_metrics(channels, filtered, poses, masses, config.vehicle.geometry(), rest_s))
+    metrics.update(event_metrics(channels, filtered, poses, masses, config.vehicle.geometry(), rest_s, ground))
     return metrics
 
 

@@ -297,22 +297,27 @@ GENERIC_VEHICLE_DEFAULTS = {"vehicle": {"deceleration_m_s2": 7.0}}
 def scenario_config(scenario: str, mapping: Mapping[str, Any]) -> ImpactConfig:
     """The configuration of a pedestrian scenario from plain values: ``pedestrian-van`` is the seed case (its
     vehicle is the flat-front van, the defaults are the validation case's); ``pedestrian-vehicle`` needs a
-    vehicle name (or file) and brakes at :data:`GENERIC_VEHICLE_DEFAULTS` unless configured."""
-    check_tables(mapping, ("vehicle",))
-    vehicle = dict(mapping.get("vehicle", {}))
+    vehicle name (or file) and brakes at :data:`GENERIC_VEHICLE_DEFAULTS` unless configured. A run to rest
+    without an end time runs at most ``default_end_time_s`` of ``event_to_rest.toml``."""
+    from hbexu.scenarios.to_rest import rest_settings
+
+    check_tables(mapping, tuple(mapping))
+    data = {name: dict(values) for name, values in mapping.items()}
+    vehicle = data.setdefault("vehicle", {})
     if scenario == "pedestrian-van":
         if vehicle.get("name", SEED_VEHICLE) != SEED_VEHICLE:
             raise HbexuInputError(f"pedestrian-van is the seed case with the {SEED_VEHICLE} vehicle, got vehicle "
                                   f"{vehicle['name']!r}: run other vehicles with hbexu simulate pedestrian-vehicle "
                                   f"--vehicle NAME")
-        return ImpactConfig.from_mapping(mapping)
-    if "name" not in vehicle:
+    elif "name" not in vehicle:
         from hbexu.vehicles.catalog import vehicle_names
 
         raise HbexuInputError(f"pedestrian-vehicle needs a vehicle: --vehicle NAME (shipped: {list(vehicle_names())}) "
                               f"or a vehicle file, or name = ... in the [vehicle] table of --config")
-    data = {name: dict(values) for name, values in mapping.items()}
-    data["vehicle"] = {**GENERIC_VEHICLE_DEFAULTS["vehicle"], **vehicle}
+    else:
+        data["vehicle"] = {**GENERIC_VEHICLE_DEFAULTS["vehicle"], **vehicle}
+    if data.get("event", {}).get("to_rest") is True and "end_time_s" not in data.get("solver", {}):
+        data.setdefault("solver", {})["end_time_s"] = rest_settings().default_end_time_s
     return ImpactConfig.from_mapping(data)
 
 

@@ -16,6 +16,7 @@ import numpy as np
 from hbexu.connectors.hold import release
 from hbexu.contact.pairs import PairContacts
 from hbexu.scenarios.checks import ENERGY_TOLERANCE_J, ENERGY_TOLERANCE_RELATIVE
+from hbexu.scenarios.to_rest import RestWatch
 
 #: time-step refinement during strikes (see StepRecorder.step_divisor)
 STRIKE_SPEED_M_S = 0.5
@@ -59,7 +60,7 @@ class StepRecorder:
                  inertias_kg_m2: Mapping[str, np.ndarray], gravity_m_s2: float, period_s: float,
                  hold: Mapping[str, Any], release_time_s: float, vehicle_node: Any, end_time_s: float,
                  report: Callable[[str], None] | None = None, vehicle_force_from_pairs: bool = True,
-                 time_step_s: float = 1e-4, rest_watch: Callable[[float, float], bool] | None = None) -> None:
+                 time_step_s: float = 1e-4, rest_watch: RestWatch | None = None) -> None:
         self._time_step_s = time_step_s
         self.pairs = pairs
         self.period_s = period_s
@@ -98,7 +99,7 @@ class StepRecorder:
 
     def at_rest(self) -> bool:
         """Whether the run stopped because the body came to rest (a run to rest is then complete)."""
-        return self.rest_watch is not None and getattr(self.rest_watch, "rest_time_s", None) is not None
+        return self.rest_watch is not None and self.rest_watch.rest_time_s is not None
 
     def step_divisor(self) -> int:
         """How finely to step the next chunk: while a contact strikes (a switched-on pair closed faster than

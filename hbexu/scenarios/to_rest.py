@@ -19,7 +19,6 @@ from hbexu.data import data_text
 from hbexu.vehicles.profile import VehicleGeometry
 
 EVENT_FILE = "event_to_rest.toml"
-TRAJECTORY_CLASSES = ("forward projection", "wrap", "fender vault", "roof vault")
 
 
 @dataclass(frozen=True)
@@ -80,11 +79,11 @@ def ground_impact_time_s(channels: Mapping[str, Channel], settings: RestSettings
     return float(force.time_s[hits[0]]) if hits.size else None
 
 
-def vehicle_phase(channels: Mapping[str, Channel], settings: RestSettings | None = None) -> dict[str, Channel]:
-    """The channels up to shortly before the head's ground impact (all of them without one): what the
-    vehicle-impact criteria are computed from."""
+def vehicle_phase(channels: Mapping[str, Channel], ground: float | None,
+                  settings: RestSettings | None = None) -> dict[str, Channel]:
+    """The channels up to shortly before the head's ground impact at ``ground`` (s from T0; all of them
+    without one): what the vehicle-impact criteria are computed from."""
     settings = settings or rest_settings()
-    ground = ground_impact_time_s(channels, settings)
     if ground is None:
         return dict(channels)
     cut = {name: _window(channel, -math.inf, ground - settings.window_before_s) for name, channel in channels.items()}
@@ -99,10 +98,12 @@ def body_cg_m(poses: Mapping[str, np.ndarray], masses_kg: Mapping[str, float]) -
 
 def event_metrics(channels: Mapping[str, Channel], head_acceleration_cfc1000_g: Channel,
                   poses: Mapping[str, np.ndarray], masses_kg: Mapping[str, float], geometry: VehicleGeometry,
-                  rest_time_s: float | None, settings: RestSettings | None = None) -> dict[str, Any]:
+                  rest_time_s: float | None, ground: float | None,
+                  settings: RestSettings | None = None) -> dict[str, Any]:
     """What the whole event adds to the results: rest, throw distance, the head's ground impact (time, speed
     and criteria) and the trajectory class. ``head_acceleration_cfc1000_g`` is the filtered resultant over the
-    whole run; ``rest_time_s`` is from T0 (None when the body was not at rest by the end)."""
+    whole run; ``rest_time_s`` and ``ground`` (:func:`ground_impact_time_s`) are from T0 (None when the body
+    was not at rest by the end, when the head never struck the road)."""
     settings = settings or rest_settings()
     time_s = poses["time_s"]
     cg = body_cg_m(poses, masses_kg)
@@ -117,7 +118,6 @@ def event_metrics(channels: Mapping[str, Channel], head_acceleration_cfc1000_g: 
         "rest_position_m": at_end.tolist(),
         "first_contact_body_cg_m": at_contact.tolist(),
     }
-    ground = ground_impact_time_s(channels, settings)
     metrics["ground_impact_time_s"] = ground
     metrics["ground_impact_head_speed_m_s"] = None
     metrics["ground_impact_head_acceleration_peak_cfc1000_g"] = None
