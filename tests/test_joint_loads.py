@@ -71,3 +71,41 @@ def test_a_penalty_knee_carries_moments_about_its_locked_axes(subject):
     np.testing.assert_allclose(about_cg[5:], euler[5:], atol=1e-5 * np.abs(euler).max())
     locked = np.einsum("nji,nj->ni", rotation, moment)[:, [0, 2]]
     assert np.abs(locked).max() > 5.0
+
+
+def test_penalty_loads_computed_from_the_motion_equal_the_connectors_outputs(subject):
+    """The penalty joints' loads computed after the run from the segments' recorded motion
+    (:class:`hbexu.assembly.joint_loads.PenaltyJointLoad`, what the impact channels use) equal Exudyn's own
+    connector outputs, for every joint of a whole body tumbling into its limits."""
+    import exudyn as exu
+    from exudyn.itemInterface import SensorBody
+
+    from hbexu.assembly.joint_loads import model_joint_load_sensors
+    from hbexu.assembly.model import build_model
+    from hbexu.posture import named_posture
+
+    mbs = exu.SystemContainer().AddSystem()
+    model = build_model(mbs, subject, named_posture("walking_mid_stance", subject.joints), formulation="penalty",
+                        initial_angular_velocity_rad_s=(4.0, -6.0, 3.0), initial_velocity_m_s=(1.0, 0.0, 2.0))
+    computed = {name: model_joint_load_sensors(mbs, model, name) for name in subject.joints}
+    read = {name: add_joint_load_sensors(mbs, subject.joints[name], "penalty", model.joints[name])
+            for name in subject.joints}
+    pose = {(name, q): mbs.AddSensor(SensorBody(bodyNumber=model.bodies[name], storeInternal=True,
+                                                outputVariableType=getattr(exu.OutputVariableType, q)))
+            for name in subject.segments for q in ("Position", "RotationMatrix")}
+    run(mbs, SolverSettings(end_time_s=0.2, time_step_s=1e-4, solver="velocity_verlet"))
+
+    def stored(sensor):
+        return mbs.GetSensorStoredData(sensor)[:, 1:]
+
+    loaded = 0
+    for name, joint in subject.joints.items():
+        rotation = {s: stored(pose[s, "RotationMatrix"]).reshape(-1, 3, 3) for s in (joint.parent, joint.child)}
+        position = {s: stored(pose[s, "Position"]) for s in (joint.parent, joint.child)}
+        expected = joint_load_on_child(read[name], stored, rotation[joint.parent], rotation[joint.child])
+        got = joint_load_on_child(computed[name], stored, rotation[joint.parent], rotation[joint.child],
+                                  position[joint.parent], position[joint.child])
+        for want, have in zip(expected, got):
+            np.testing.assert_allclose(have, want, rtol=0, atol=1e-9 * np.abs(want).max() + 1e-9)
+        loaded += np.abs(expected[1]).max() > 1.0
+    assert loaded >= 10, loaded  # most joints carry moments: limits and locked axes are exercised

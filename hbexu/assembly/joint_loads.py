@@ -19,6 +19,12 @@ The joint frames are the markers' frames: the segment frame, turned by
 :data:`hbexu.joints.exudyn_joints.REVOLUTE_MARKER_ROTATION` for a revolute constraint (its z along the segment y).
 The moment is about the joint centre (the child's marker). A load-cell reading in a segment's SAE J211 frame is
 :func:`hbexu.analysis.j211.to_j211`.
+
+A penalty joint's load is not read from sensors but computed after the run from its two segments' recorded
+motion with the connector's own law (:class:`PenaltyJointLoad`): a sensor on a connector evaluates the connector
+again at every sample (about 1.7 us each, two per joint: a tenth of the validation impact's solve), while
+the motion costs one node sensor per segment. The values are the connector's ``ForceLocal`` and ``TorqueLocal``
+to rounding (``tests/test_joint_loads.py``).
 """
 
 from __future__ import annotations
@@ -31,9 +37,11 @@ from numpy.typing import NDArray
 
 from hbexu.assembly.formulation import Formulation, formulation_named
 from hbexu.assembly.model import HumanModel
+from hbexu.connectors.limits import axis_resistance
+from hbexu.connectors.penalty import JointPenalty
 from hbexu.joints.exudyn_joints import REVOLUTE_MARKER_ROTATION
 from hbexu.joints.specs import JointSpec, RevoluteJointSpec
-from hbexu.rotations import halfway_rotation
+from hbexu.rotations import halfway_rotation, matrix_to_rotation_vector, rotation_vector_to_matrix
 
 #: how each kind of output becomes a load on the child: (Exudyn output, frame, force or moment)
 _OUTPUTS = {
@@ -65,11 +73,91 @@ class JointLoadSensors:
     parts: tuple[tuple[str, Any], ...]
 
 
-def model_joint_load_sensors(mbs: Any, model: HumanModel, joint: str) -> JointLoadSensors:
-    """:func:`add_joint_load_sensors` for a joint of a built model."""
-    constraint = model.formulation.constraint_joints
-    return add_joint_load_sensors(mbs, model.subject.joint(joint), model.formulation, model.joints[joint],
-                                  model.limits.get(joint) if constraint else None)
+@dataclass(frozen=True)
+class PenaltyJointLoad:
+    """What gives a penalty joint's load after the run: the joint, its penalty and the sensors of its two
+    segments' velocity coordinates (a rotation-vector Lie-group node's: velocity, global frame, and angular
+    velocity, segment frame; None for a fixed parent such as the ground).
+
+    Attributes
+    ----------
+    spec : JointSpec
+    penalty : JointPenalty
+    velocity_sensors : (parent, child) sensor indices or None
+    """
+
+    spec: JointSpec
+    penalty: JointPenalty
+    velocity_sensors: tuple[Any, Any]
+
+
+def model_joint_load_sensors(mbs: Any, model: HumanModel, joint: str) -> JointLoadSensors | PenaltyJointLoad:
+    """What gives the load of a joint of a built model: :func:`add_joint_load_sensors` (joint constraints) or
+    :func:`add_penalty_joint_load` (penalty joints)."""
+    spec = model.subject.joint(joint)
+    if not model.formulation.constraint_joints:
+        penalty = model.penalty.joint_values(model.subject.segments[spec.parent], model.subject.segments[spec.child])
+        return add_penalty_joint_load(mbs, spec, penalty, model.nodes[spec.parent], model.nodes[spec.child])
+    return add_joint_load_sensors(mbs, spec, model.formulation, model.joints[joint], model.limits.get(joint))
+
+
+def add_penalty_joint_load(mbs: Any, spec: JointSpec, penalty: JointPenalty, parent_node: Any | None,
+                           child_node: Any) -> PenaltyJointLoad:
+    """The velocity-coordinate sensors (stored in memory) of a penalty joint's segment nodes; ``parent_node`` None
+    for a fixed parent."""
+    import exudyn as exu
+    from exudyn.itemInterface import SensorNode
+
+    sensors = tuple(None if node is None else mbs.AddSensor(SensorNode(
+        name=f"{spec.name}_load_{role}_velocity", nodeNumber=node, outputVariableType=exu.OutputVariableType.Coordinates_t,
+        storeInternal=True, writeToFile=False)) for role, node in (("parent", parent_node), ("child", child_node)))
+    return PenaltyJointLoad(spec, penalty, sensors)
+
+
+def penalty_connector_outputs(spec: JointSpec, penalty: JointPenalty, parent: tuple[np.ndarray, ...],
+                              child: tuple[np.ndarray, ...]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """A penalty joint's connector outputs from its segments' motion, as Exudyn's
+    ``ObjectConnectorRigidBodySpringDamper`` (intrinsic formulation) computes them: the mid-frame (n, 3, 3) and
+    ``ForceLocal``, ``TorqueLocal`` (n, 3) in it.
+
+    ``parent`` and ``child``: CG position (n, 3), rotation (n, 3, 3, segment to global), CG velocity (n, 3) and
+    angular velocity in the segment frame (n, 3). The joint markers sit at the joint centre in each segment with
+    the segment's axes. The relative motion of the child's marker frame seen from the parent's is the SE(3)
+    logarithm: rotation vector ``phi`` of ``A0^T A1`` and displacement ``u`` with ``T(phi)^T u = A0^T (p1 - p0)``,
+    ``T(phi) = I - (1 - cos|phi|)/|phi|^2 [phi] + (|phi| - sin|phi|)/|phi|^3 [phi]^2`` (Exudyn's ``TExpSO3``);
+    the mid-frame is ``A0 exp(phi / 2)``; the velocities are the markers' relative velocity and angular velocity
+    in it.
+    """
+    def marker(state: tuple[np.ndarray, ...], offset: np.ndarray) -> tuple[np.ndarray, ...]:
+        position, rotation, velocity, omega_local = state
+        arm = rotation @ offset
+        omega = np.einsum("nij,nj->ni", rotation, omega_local)
+        return position + arm, rotation, velocity + np.cross(omega, arm), omega
+
+    p0, a0, v0, w0 = marker(parent, np.asarray(spec.parent_position_m, dtype=float))
+    p1, a1, v1, w1 = marker(child, np.asarray(spec.child_position_m, dtype=float))
+    phi = matrix_to_rotation_vector(np.einsum("nji,njk->nik", a0, a1))
+    relative = np.einsum("nji,nj->ni", a0, p1 - p0)
+    angle = np.linalg.norm(phi, axis=1)[:, None, None]
+    skew = np.zeros((len(phi), 3, 3))
+    skew[:, 0, 1], skew[:, 0, 2], skew[:, 1, 2] = -phi[:, 2], phi[:, 1], -phi[:, 0]
+    skew -= skew.transpose(0, 2, 1)
+    small = angle < 1e-4  # the series of both coefficients, to rounding
+    safe = np.where(small, 1.0, angle)
+    c1 = np.where(small, 0.5 - angle**2 / 24, (1 - np.cos(safe)) / safe**2)
+    c2 = np.where(small, 1 / 6 - angle**2 / 120, (safe - np.sin(safe)) / safe**3)
+    tangent = np.eye(3) - c1 * skew + c2 * skew @ skew
+    u = np.linalg.solve(tangent.transpose(0, 2, 1), relative[..., None])[..., 0]
+    mid = a0 @ rotation_vector_to_matrix(0.5 * phi)
+    velocity = np.einsum("nji,nj->ni", mid, v1 - v0)
+    omega = np.einsum("nji,nj->ni", mid, w1 - w0)
+    force = penalty.translational_stiffness_N_per_m * u + penalty.translational_damping_Ns_per_m * velocity
+    limits = {limit.index: limit for limit in spec.limits}
+    torque = np.column_stack([
+        axis_resistance(phi[:, i], omega[:, i], limits[i]) if i in limits else
+        penalty.rotational_stiffness_Nm_per_rad * phi[:, i] + penalty.rotational_damping_Nms_per_rad * omega[:, i]
+        for i in range(3)])
+    return mid, force, torque
 
 
 def add_joint_load_sensors(mbs: Any, spec: JointSpec, formulation: Formulation | str, joint_item: Any,
@@ -100,8 +188,10 @@ def add_joint_load_sensors(mbs: Any, spec: JointSpec, formulation: Formulation |
     return JointLoadSensors(joint, np.array(rotation), tuple(parts))
 
 
-def joint_load_on_child(sensors: JointLoadSensors, stored: Callable[[Any], np.ndarray],
-                        parent_rotation: np.ndarray, child_rotation: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def joint_load_on_child(sensors: JointLoadSensors | PenaltyJointLoad, stored: Callable[[Any], np.ndarray],
+                        parent_rotation: np.ndarray, child_rotation: np.ndarray,
+                        parent_position_m: np.ndarray | None = None, child_position_m: np.ndarray | None = None
+                        ) -> tuple[np.ndarray, np.ndarray]:
     """Force (N) and moment about the joint centre (N m) that the parent exerts on the child, global axes, (n, 3)
     each.
 
@@ -111,7 +201,23 @@ def joint_load_on_child(sensors: JointLoadSensors, stored: Callable[[Any], np.nd
         The stored values of a sensor, (n, k) without the time column, on the samples of the rotations.
     parent_rotation, child_rotation : (n, 3, 3) float
         Segment rotation matrices (segment frame to global) of the parent and the child.
+    parent_position_m, child_position_m : (n, 3) float
+        Segment CG positions, global frame (needed for a :class:`PenaltyJointLoad`).
     """
+    if isinstance(sensors, PenaltyJointLoad):
+        if parent_position_m is None or child_position_m is None:
+            raise ValueError(f"joint {sensors.spec.name!r}: a penalty joint's load needs the segment positions")
+        count = len(parent_rotation)
+
+        def motion(position: np.ndarray, rotation: np.ndarray, sensor: Any) -> tuple[np.ndarray, ...]:
+            velocity = np.zeros((count, 6)) if sensor is None else np.asarray(stored(sensor), dtype=float)[:count]
+            return np.asarray(position, dtype=float)[:count], rotation, velocity[:, :3], velocity[:, 3:]
+
+        parent_sensor, child_sensor = sensors.velocity_sensors
+        mid, force, torque = penalty_connector_outputs(
+            sensors.spec, sensors.penalty, motion(parent_position_m, parent_rotation, parent_sensor),
+            motion(child_position_m, child_rotation, child_sensor))
+        return -np.einsum("nij,nj->ni", mid, force), -np.einsum("nij,nj->ni", mid, torque)
     frames = {"parent": np.einsum("nij,jk->nik", parent_rotation, sensors.marker_rotation),
               "child": np.einsum("nij,jk->nik", child_rotation, sensors.marker_rotation)}
     frames["mid"] = halfway_rotation(frames["parent"], frames["child"])

@@ -50,6 +50,8 @@ class HumanModel:
         nodes, implicit solvers) or penalty joints (rotation-vector Lie-group nodes, explicit solvers).
     gravity_m_s2 : (3,) float
         Gravity applied to every segment, global frame, m/s^2.
+    penalty : PenaltyJointParameters
+        The penalty joints' parameters (used by the penalty formulation only).
     """
 
     subject: Subject
@@ -63,6 +65,7 @@ class HumanModel:
     limit_mode: str
     formulation: Formulation
     gravity_m_s2: tuple[float, float, float]
+    penalty: PenaltyJointParameters = PenaltyJointParameters()
     # symbolic expression trees and Python user functions must outlive the system
     _user_functions: tuple[Any, ...] = field(repr=False, default=())
 
@@ -164,4 +167,4 @@ def build_model(mbs: Any, subject: Subject, posture: Posture | None = None, *,
         nodes=MappingProxyType(nodes), bodies=MappingProxyType(bodies), joints=MappingProxyType(joints),
         joint_markers=MappingProxyType(markers), limits=MappingProxyType(limits), limit_mode=limit_mode,
         formulation=formulation,
-        gravity_m_s2=gravity_vector, _user_functions=tuple(keep))
+        gravity_m_s2=gravity_vector, penalty=penalty, _user_functions=tuple(keep))

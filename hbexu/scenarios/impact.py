@@ -123,7 +123,8 @@ def collect_channels(mbs: Any, system: ImpactSystem) -> tuple[dict[str, Channel]
         joint = subject.joints[cell.joint]
         force, moment = joint_load_on_child(system.joint_loads[cell.joint],
                                             lambda sensor: mbs.GetSensorStoredData(sensor)[:count, 1:],
-                                            rotations[joint.parent], rotations[joint.child])
+                                            rotations[joint.parent], rotations[joint.child],
+                                            values(f"{joint.parent}_position"), values(f"{joint.child}_position"))
         on_child[cell.joint] = force
         below_on_above = 1.0 if cell.parent_is_below else -1.0
         add(f"{cell.name}_force_j211", "N", below_on_above * to_j211(force, rotations[cell.segment]))

@@ -335,8 +335,8 @@ class ImpactSystem:
         Initial x of the van reference point (foremost bumper point), global frame, m.
     sensors : Mapping[str, Any]
         Exudyn sensor index by channel name.
-    joint_loads : Mapping[str, JointLoadSensors]
-        The sensors of each load cell's joint (:data:`hbexu.scenarios.outputs.LOAD_CELLS`).
+    joint_loads : Mapping[str, JointLoadSensors or PenaltyJointLoad]
+        What gives each load cell's joint load (:data:`hbexu.scenarios.outputs.LOAD_CELLS`).
     recorder : StepRecorder
         Contact forces, energies, the hold's release, sampled after the steps.
     settled : SettledStance
