@@ -30,7 +30,8 @@ def yaw_pitch_roll(yaw_rad: float, pitch_rad: float, roll_rad: float) -> NDArray
 
 
 def rotation_vector_to_matrix(rotation_vector_rad: ArrayLike) -> NDArray[np.float64]:
-    """Rotation matrix of a rotation vector (unit axis times angle, rad), shape (3, 3)."""
+    """Rotation matrix of a rotation vector (unit axis times angle, rad): (3,) -> (3, 3), or a stack (n, 3) ->
+    (n, 3, 3)."""
     from scipy.spatial.transform import Rotation  # scipy's import costs 0.3 s: only when needed
 
     return Rotation.from_rotvec(np.array(rotation_vector_rad, dtype=float)).as_matrix()  # scipy needs a writable copy
@@ -38,10 +39,40 @@ def rotation_vector_to_matrix(rotation_vector_rad: ArrayLike) -> NDArray[np.floa
 
 def matrix_to_rotation_vector(rotation: ArrayLike) -> NDArray[np.float64]:
     """Rotation vector (axis times angle, rad, |angle| <= pi) of a rotation matrix (3, 3) -> (3,),
-    or of a stack of them (n, 3, 3) -> (n, 3)."""
-    from scipy.spatial.transform import Rotation
+    or of a stack of them (n, 3, 3) -> (n, 3).
 
-    return Rotation.from_matrix(np.array(rotation, dtype=float)).as_rotvec()
+    Through the unit quaternion by Shepperd's method (the largest of its four components computed first, so
+    that no division is by a small number) and ``angle = 2 atan2(|v|, w)``: accurate at every angle, up to pi."""
+    r = np.asarray(rotation, dtype=float)
+    flat = r.reshape(-1, 3, 3)
+    d0, d1, d2 = flat[:, 0, 0], flat[:, 1, 1], flat[:, 2, 2]
+    trace = d0 + d1 + d2
+    # candidates 4 w^2, 4 x^2, 4 y^2, 4 z^2; the largest is at least 1
+    choice = np.argmax(np.stack([trace, d0, d1, d2], axis=1), axis=1)
+    q = np.empty((len(flat), 4))
+    for index, big in enumerate((1.0 + trace, 1.0 + d0 - d1 - d2, 1.0 - d0 + d1 - d2, 1.0 - d0 - d1 + d2)):
+        rows = choice == index
+        if not rows.any():
+            continue
+        s = 2.0 * np.sqrt(big[rows])
+        mr = flat[rows]
+        w = {0: 0.25 * s, 1: (mr[:, 2, 1] - mr[:, 1, 2]) / s, 2: (mr[:, 0, 2] - mr[:, 2, 0]) / s,
+             3: (mr[:, 1, 0] - mr[:, 0, 1]) / s}
+        x = {0: (mr[:, 2, 1] - mr[:, 1, 2]) / s, 1: 0.25 * s, 2: (mr[:, 0, 1] + mr[:, 1, 0]) / s,
+             3: (mr[:, 0, 2] + mr[:, 2, 0]) / s}
+        y = {0: (mr[:, 0, 2] - mr[:, 2, 0]) / s, 1: (mr[:, 0, 1] + mr[:, 1, 0]) / s, 2: 0.25 * s,
+             3: (mr[:, 1, 2] + mr[:, 2, 1]) / s}
+        z = {0: (mr[:, 1, 0] - mr[:, 0, 1]) / s, 1: (mr[:, 0, 2] + mr[:, 2, 0]) / s,
+             2: (mr[:, 1, 2] + mr[:, 2, 1]) / s, 3: 0.25 * s}
+        q[rows] = np.column_stack([w[index], x[index], y[index], z[index]])
+    q[q[:, 0] < 0] *= -1.0  # w >= 0: the angle is at most pi
+    v = q[:, 1:]
+    norm = np.linalg.norm(v, axis=1)
+    angle = 2.0 * np.arctan2(norm, q[:, 0])
+    # angle / sin(angle / 2) (the factor from v to the rotation vector), its series near 0
+    small = norm < 1e-8
+    factor = np.where(small, 2.0 / np.where(small, q[:, 0], 1.0), angle / np.where(small, 1.0, norm))
+    return (factor[:, None] * v).reshape(r.shape[:-2] + (3,))
 
 
 def halfway_rotation(first: ArrayLike, second: ArrayLike) -> NDArray[np.float64]:

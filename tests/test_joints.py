@@ -125,3 +125,22 @@ def test_posture_errors_name_the_bad_value(subject):
         standing().with_joint_angles(subject.joints, {"right_knee": {"abduction": 0.1}})
     with pytest.raises(HbexuInputError, match="unknown posture 'sitting'"):
         named_posture("sitting", subject.joints)
+
+
+def test_the_rotation_vector_of_a_stack_of_matrices_at_every_angle():
+    """hbexu's own (numpy) conversion against the closed form: stacks of random rotations from 0 to just below
+    pi (a vector and its rotation matrix by Rodrigues' formula), the identity and tiny angles."""
+    rng = np.random.default_rng(3)
+    axes = rng.normal(size=(2000, 3))
+    axes /= np.linalg.norm(axes, axis=1)[:, None]
+    angles = np.concatenate([rng.uniform(0, np.pi - 1e-6, 1990), [0.0, 1e-12, 1e-9, 1e-6, 1e-3, np.pi - 1e-9,
+                                                                 np.pi - 1e-7, 2.0, 2.5, 3.0]])
+    vectors = axes * angles[:, None]
+    k = np.zeros((len(vectors), 3, 3))
+    k[:, 0, 1], k[:, 0, 2], k[:, 1, 2] = -axes[:, 2], axes[:, 1], -axes[:, 0]
+    k -= k.transpose(0, 2, 1)
+    matrices = np.eye(3) + np.sin(angles)[:, None, None] * k + (1 - np.cos(angles))[:, None, None] * (k @ k)
+    got = matrix_to_rotation_vector(matrices)
+    assert got.shape == (2000, 3)
+    np.testing.assert_allclose(got, vectors, atol=1e-9)
+    np.testing.assert_allclose(matrix_to_rotation_vector(matrices[5]), vectors[5], atol=1e-12)

@@ -136,7 +136,7 @@ def penalty_connector_outputs(spec: JointSpec, penalty: JointPenalty, parent: tu
 
     p0, a0, v0, w0 = marker(parent, np.asarray(spec.parent_position_m, dtype=float))
     p1, a1, v1, w1 = marker(child, np.asarray(spec.child_position_m, dtype=float))
-    phi = matrix_to_rotation_vector(np.einsum("nji,njk->nik", a0, a1))
+    phi = matrix_to_rotation_vector(a0.transpose(0, 2, 1) @ a1)
     relative = np.einsum("nji,nj->ni", a0, p1 - p0)
     angle = np.linalg.norm(phi, axis=1)[:, None, None]
     skew = np.zeros((len(phi), 3, 3))

@@ -81,8 +81,6 @@ class NodeStates:
 
     def read(self) -> None:
         """Read the current state (once per time; later calls at the same time reuse it)."""
-        from scipy.spatial.transform import Rotation
-
         t = float(self._mbs.systemData.GetTime())
         if t == self._time:
             return
@@ -91,15 +89,26 @@ class NodeStates:
         self.coordinates = np.asarray(self._mbs.systemData.GetODE2Coordinates())
         q = self.coordinates[self._columns] + self._reference
         q_t = np.asarray(self._mbs.systemData.GetODE2Coordinates_t())[self._columns]
-        self.positions_m = q[:, :3]
+        self.positions_m, self.rotations = rigid_node_poses(q)
         self.velocities_m_s = q_t[:, :3]
         if self._size == 6:
-            self.rotations = Rotation.from_rotvec(q[:, 3:]).as_matrix()
             self.angular_velocities_local_rad_s = q_t[:, 3:]
         else:
             e = q[:, 3:] / np.linalg.norm(q[:, 3:], axis=1)[:, None]
-            self.rotations = Rotation.from_quat(np.column_stack([e[:, 1:], e[:, 0]])).as_matrix()
             e0, e1, e2, e3 = e.T
             g = np.stack([np.stack([-e1, e0, e3, -e2], 1), np.stack([-e2, -e3, e0, e1], 1),
                           np.stack([-e3, e2, -e1, e0], 1)], 1)  # (n, 3, 4): body-frame G of Euler parameters
             self.angular_velocities_local_rad_s = 2.0 * np.einsum("nij,nj->ni", g, q_t[:, 3:])
+
+
+def rigid_node_poses(coordinates: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Positions (n, 3) and rotation matrices (n, 3, 3) of rigid-body nodes from their total coordinates
+    (reference + Exudyn's coordinates), (n, 6) for rotation-vector Lie-group nodes, (n, 7) for Euler-parameter
+    nodes (normalised here)."""
+    from scipy.spatial.transform import Rotation
+
+    q = np.asarray(coordinates, dtype=float)
+    if q.shape[1] == 6:
+        return q[:, :3], Rotation.from_rotvec(q[:, 3:]).as_matrix()
+    e = q[:, 3:] / np.linalg.norm(q[:, 3:], axis=1)[:, None]
+    return q[:, :3], Rotation.from_quat(np.column_stack([e[:, 1:], e[:, 0]])).as_matrix()

@@ -86,10 +86,22 @@ def self_penetration(system: Any, poses: Mapping[str, np.ndarray]) -> dict[str, 
     centres = np.stack([poses[f"{name}_position_m"] + np.einsum("nij,j->ni", poses[f"{name}_rotation"], sphere.centre_m)
                         for name, _, sphere in spheres], axis=1)  # (samples, spheres, 3)
     radii = np.array([sphere.radius_m for _, _, sphere in spheres])
+    # segments whose CGs never come closer than their spheres reach cannot overlap: their pairs are left out
+    # (a long run's poses against every sphere pair would be most of the post-processing)
+    names = list(dict.fromkeys(name for name, _, _ in spheres))
+    reach = {name: max(np.linalg.norm(sphere.centre_m) + sphere.radius_m for n, _, sphere in spheres if n == name)
+             for name in names}
+    near = {frozenset((first, second)) for k, first in enumerate(names) for second in names[k + 1:]
+            if np.min(np.linalg.norm(poses[f"{first}_position_m"] - poses[f"{second}_position_m"], axis=1),
+                      initial=np.inf) < reach[first] + reach[second]}
     a, b = np.triu_indices(len(spheres), 1)
     keep = np.array([spheres[i][0] != spheres[j][0] and frozenset((spheres[i][0], spheres[j][0])) not in joined
-                     for i, j in zip(a, b)])
+                     and frozenset((spheres[i][0], spheres[j][0])) in near for i, j in zip(a, b)], dtype=bool)
     a, b = a[keep], b[keep]
+    if not len(a):
+        return {"self_contact_penetration_max_m": 0.0, "self_contact_penetration_max_pair": None,
+                "self_contact_penetration_max_time_s": None, "self_contact_penetration_max_force_N": None,
+                "self_contact_penetration_max_curve_end_m": None, "self_overlap_without_contact_max_m": 0.0}
     depth = radii[a] + radii[b] - np.linalg.norm(centres[:, a] - centres[:, b], axis=2)
     contact = np.array([frozenset((spheres[i][0], spheres[j][0])) in in_table for i, j in zip(a, b)])
     sample, pair = np.unravel_index(int(np.argmax(depth)), depth.shape)

@@ -11,6 +11,7 @@ import numpy as np
 from hbexu.analysis import STANDARD_GRAVITY_M_PER_S2, Channel, cfc_filter, clip_3ms, hic15, hic36, peak
 from hbexu.analysis.j211 import accelerometer_j211, local_to_j211, to_j211
 from hbexu.assembly.joint_loads import joint_load_on_child
+from hbexu.assembly.state import rigid_node_poses
 from hbexu.contact.spheres import contact_spheres
 from hbexu.data import data_text
 from hbexu.errors import SolverFailure
@@ -101,7 +102,10 @@ def collect_channels(mbs: Any, system: ImpactSystem) -> tuple[dict[str, Channel]
     def add(name: str, unit: str, samples: np.ndarray) -> None:
         channels[name] = Channel(name, unit, time_s, samples)
 
-    rotations = {name: values(f"{name}_rotation").reshape(-1, 3, 3) for name in system.model.bodies}
+    positions, rotations = {}, {}
+    for name, node in system.model.nodes.items():
+        reference = np.asarray(mbs.GetNodeParameter(node, "referenceCoordinates"), dtype=float)
+        positions[name], rotations[name] = rigid_node_poses(values(f"{name}_coordinates") + reference)
     gravity = np.asarray(system.model.gravity_m_s2)
     van_position, van_velocity = values("vehicle_position"), values("vehicle_velocity")
     add("vehicle_position_x", "m", van_position[:, 0])
@@ -109,11 +113,13 @@ def collect_channels(mbs: Any, system: ImpactSystem) -> tuple[dict[str, Channel]
     for segment in ACCELEROMETERS:
         global_acceleration = values(f"{segment}_acceleration")
         add(f"{segment}_acceleration_global", "m/s^2", global_acceleration)
-        add(f"{segment}_acceleration_j211", "m/s^2", local_to_j211(values(f"{segment}_acceleration_local")))
+        local = np.einsum("nji,nj->ni", rotations[segment], global_acceleration)
+        add(f"{segment}_acceleration_j211", "m/s^2", local_to_j211(local))
         add(f"{segment}_accelerometer_j211", "m/s^2", accelerometer_j211(global_acceleration, gravity, rotations[segment]))
-        add(f"{segment}_position_relative_to_vehicle", "m", values(f"{segment}_position") - van_position)
-    add("head_angular_velocity_global", "rad/s", values("head_angular_velocity"))
-    add("head_angular_velocity_j211", "rad/s", local_to_j211(values("head_angular_velocity_local")))
+        add(f"{segment}_position_relative_to_vehicle", "m", positions[segment] - van_position)
+    head_omega = values("head_angular_velocity_local")
+    add("head_angular_velocity_global", "rad/s", np.einsum("nij,nj->ni", rotations["head"], head_omega))
+    add("head_angular_velocity_j211", "rad/s", local_to_j211(head_omega))
     head_velocity = np.gradient(channels["head_position_relative_to_vehicle"].values, time_s, axis=0) if count > 1 \
         else np.zeros((count, 3))
     add("head_velocity_relative_to_vehicle", "m/s", head_velocity)
@@ -124,7 +130,7 @@ def collect_channels(mbs: Any, system: ImpactSystem) -> tuple[dict[str, Channel]
         force, moment = joint_load_on_child(system.joint_loads[cell.joint],
                                             lambda sensor: mbs.GetSensorStoredData(sensor)[:count, 1:],
                                             rotations[joint.parent], rotations[joint.child],
-                                            values(f"{joint.parent}_position"), values(f"{joint.child}_position"))
+                                            positions[joint.parent], positions[joint.child])
         on_child[cell.joint] = force
         below_on_above = 1.0 if cell.parent_is_below else -1.0
         add(f"{cell.name}_force_j211", "N", below_on_above * to_j211(force, rotations[cell.segment]))
@@ -153,7 +159,7 @@ def collect_channels(mbs: Any, system: ImpactSystem) -> tuple[dict[str, Channel]
     add("head_sphere_relative_to_vehicle", "m", channels["head_position_relative_to_vehicle"].values +
         np.einsum("nij,j->ni", rotations["head"], head_sphere))
     for name, joint in subject.joints.items():
-        relative = np.einsum("nji,njk->nik", rotations[joint.parent], rotations[joint.child])
+        relative = rotations[joint.parent].transpose(0, 2, 1) @ rotations[joint.child]
         add(f"{name}_angle", "rad", matrix_to_rotation_vector(relative))  # vectorised over the samples
 
     zero = find_time_zero(time_s, channels["body_contact_force_global"].values)
@@ -161,7 +167,7 @@ def collect_channels(mbs: Any, system: ImpactSystem) -> tuple[dict[str, Channel]
     kept = pose_indices(count, zero, interval)
     poses = {"time_s": time_s[kept] - zero.simulation_time_s}
     for name in system.model.bodies:
-        poses[f"{name}_position_m"] = values(f"{name}_position")[kept]
+        poses[f"{name}_position_m"] = positions[name][kept]
         poses[f"{name}_rotation"] = rotations[name][kept]
     poses["vehicle_position_m"] = van_position[kept]
     poses["vehicle"] = np.array(system.config.vehicle.name)

@@ -391,7 +391,7 @@ def build_pedestrian_van(mbs: Any, config: ImpactConfig,
     """Add the pedestrian (settled on the road, posture held until first contact), the van, the road, all
     pair contacts and the sensors to ``mbs``."""
     import exudyn as exu
-    from exudyn.itemInterface import MarkerBodyRigid, SensorBody
+    from exudyn.itemInterface import MarkerBodyRigid, SensorBody, SensorNode
 
     from hbexu.assembly.hold import add_model_hold
     from hbexu.assembly.joint_loads import model_joint_load_sensors
@@ -461,18 +461,18 @@ def build_pedestrian_van(mbs: Any, config: ImpactConfig,
         pairs.add_sphere_pair(spheres[pair.segment_a][pair.index_a], spheres[pair.segment_b][pair.index_b], law, group)
     pairs.finish()
 
+    # the fewest and cheapest sensors (each is evaluated at every sample): the segments' node coordinates give
+    # their poses, the global CG accelerations and the head's body-frame angular velocity the rest (their other
+    # frame is a rotation in the post-processing, hbexu.scenarios.impact.collect_channels)
     sensors = {"head_acceleration": add_head_acceleration_sensor(mbs, model)}
     for segment in ACCELEROMETERS:
         if segment != "head":
             sensors[f"{segment}_acceleration"] = add_segment_sensor(mbs, model, segment, "acceleration")
-        sensors[f"{segment}_acceleration_local"] = add_segment_sensor(mbs, model, segment, "acceleration_local")
-    sensors["head_angular_velocity"] = add_segment_sensor(mbs, model, "head", "angular_velocity")
     sensors["head_angular_velocity_local"] = add_segment_sensor(mbs, model, "head", "angular_velocity_local")
     for name in subject.segments:
-        sensors[f"{name}_position"] = add_segment_sensor(mbs, model, name, "position")
-        sensors[f"{name}_rotation"] = mbs.AddSensor(SensorBody(
-            name=f"{name}_rotation", bodyNumber=model.bodies[name], storeInternal=True, writeToFile=False,
-            outputVariableType=exu.OutputVariableType.RotationMatrix))
+        sensors[f"{name}_coordinates"] = mbs.AddSensor(SensorNode(
+            name=f"{name}_coordinates", nodeNumber=model.nodes[name], storeInternal=True, writeToFile=False,
+            outputVariableType=exu.OutputVariableType.Coordinates))
     for quantity, variable in (("position", exu.OutputVariableType.Position),
                                ("velocity", exu.OutputVariableType.Velocity),
                                ("acceleration", exu.OutputVariableType.Acceleration)):

@@ -18,9 +18,12 @@ from hbexu.contact.pairs import PairContacts
 from hbexu.scenarios.checks import ENERGY_TOLERANCE_J, ENERGY_TOLERANCE_RELATIVE
 from hbexu.scenarios.to_rest import RestWatch
 
-#: time-step refinement during strikes (see StepRecorder.step_divisor)
+#: time-step refinement during strikes (see StepRecorder.step_divisor). 12 steps per radian of the stiffest
+#: striking contact (75 per period; velocity Verlet's phase error (w h)^2 / 24 is then 0.03 %): the validation
+#: impact's head peak is within 0.4 % of that with 32 (0.3 % for the smallest and largest subject) and within
+#: 0.3 % of the half-step run, with 21 % fewer steps (README, Performance)
 STRIKE_SPEED_M_S = 0.5
-STEPS_PER_STRIKE_RADIAN = 32.0
+STEPS_PER_STRIKE_RADIAN = 12.0
 MAX_STEP_DIVISOR = 4
 #: a closing pair strikes from this many switching periods before it touches (at its closing speed)
 STRIKE_LEAD_PERIODS = 2.0
