@@ -162,3 +162,18 @@ def test_the_command_line_runs_to_rest_and_the_report_shows_the_event(tmp_path, 
     shown = {value.key: value.value for value in section.values()}
     for key in ("throw_distance_m", "rest_time_s", "ground_impact_hic15", "vehicle_leading_edge_height_m"):
         assert shown[key] == results[key]
+
+
+def test_the_convergence_check_of_a_run_to_rest_covers_the_whole_event(van):
+    """``--convergence`` on a run to rest also reruns the ground impact, the throw and the rest at half the step
+    and reports each change (the vehicle phase's head peak converges; what follows need not, and the user sees
+    by how much)."""
+    from hbexu.scenarios.impact import EVENT_CONVERGENCE_KEYS, convergence_check
+
+    check = convergence_check(van.config, van)
+    assert abs(check["peak_change_relative"]) < 0.02
+    assert set(check["event"]) == set(EVENT_CONVERGENCE_KEYS) == set(check["event_change_relative"])
+    for key, (at_h, at_half) in check["event"].items():
+        assert at_h == van.metrics[key]
+        assert check["event_change_relative"][key] == pytest.approx(at_half / at_h - 1.0)
+    assert check["event"]["ground_impact_time_s"][1] > 0.3  # the half-step run reached the ground too

@@ -394,7 +394,7 @@ def convergence_check(config: ImpactConfig, result: ImpactResult) -> dict[str, A
     if half.error:
         return {"time_step_s": config.solver.time_step_s, "half_step_error": half.error}
     keys = ("head_acceleration_peak_cfc1000_g", "head_acceleration_peak_cfc1000_time_s")
-    return {
+    check = {
         "time_step_s": config.solver.time_step_s,
         "half_time_step_s": finer.solver.time_step_s,
         "peak_cfc1000_g": [result.metrics[keys[0]], half.metrics[keys[0]]],
@@ -404,3 +404,16 @@ def convergence_check(config: ImpactConfig, result: ImpactResult) -> dict[str, A
         "converged_within_2_percent": bool(abs(half.metrics[keys[0]] / result.metrics[keys[0]] - 1.0) < 0.02
                                            and abs(half.metrics[keys[1]] / result.metrics[keys[1]] - 1.0) < 0.02),
     }
+    if config.event.to_rest:
+        # after the vehicle the body tumbles for a second or more: how far the ground impact and the rest are
+        # converged is a result of its own (the head peak above is the vehicle phase's)
+        check["event"] = {key: [result.metrics.get(key), half.metrics.get(key)] for key in EVENT_CONVERGENCE_KEYS}
+        check["event_change_relative"] = {
+            key: (b / a - 1.0 if isinstance(a, float) and isinstance(b, float) and a else None)
+            for key, (a, b) in check["event"].items()}
+    return check
+
+
+#: the figures of a run to rest whose change at half the time step ``convergence_check`` reports
+EVENT_CONVERGENCE_KEYS = ("ground_impact_time_s", "ground_impact_head_acceleration_peak_cfc1000_g",
+                          "ground_impact_hic15", "throw_distance_m", "rest_time_s")
