@@ -279,6 +279,7 @@ class PairContacts:
         pool = self._pool(sphere.segment, group, "triangle", (body,), surface.marker, full=full_pool)
         slowest = minimum_impact_speed_m_s(law, sphere.mass_kg, self.reference_speed_m_s)
         centre = tuple(float(c) for c in sphere.centre_local_m)
+        frequency = design_frequency_rad_s(law, sphere.mass_kg)  # the same for every triangle
         layers, stop_pool = law.layers, None
         if bottoming is not None:
             # the stop layer's pairs have objects of their own: they are near whenever the sphere presses on the
@@ -297,8 +298,7 @@ class PairContacts:
                 name = f"{sphere.segment}_s{sphere_id}_{surface.name}_t{triangle_index}_l{layer_index}"
                 self._st.append((sphere_id, surface_id, triangle_index, radius))
                 self._st_pairs.append(_Pair(name, group, stop_pool if stop else pool, parameters, (centre,)))
-                self._frequency.append(float(np.sqrt(layer.stiffness / sphere.mass_kg)) if stop
-                                       else design_frequency_rad_s(law, sphere.mass_kg))
+                self._frequency.append(float(np.sqrt(layer.stiffness / sphere.mass_kg)) if stop else frequency)
 
     def add_sphere_pair(self, a: Sphere, b: Sphere, law: ContactLaw, group: str) -> None:
         """Pairs of two spheres of different segments (one per layer)."""
@@ -308,6 +308,7 @@ class PairContacts:
         reduced_mass = a.mass_kg * b.mass_kg / (a.mass_kg + b.mass_kg)
         slowest = minimum_impact_speed_m_s(law, reduced_mass, self.reference_speed_m_s)
         centres = tuple(tuple(float(c) for c in s.centre_local_m) for s in (a, b))
+        frequency = design_frequency_rad_s(law, reduced_mass)
         for layer_index, layer in enumerate(law.layers):
             # the layer starts when the spheres overlap by its onset: both give it up in proportion to size
             total = a.radius_m + b.radius_m
@@ -319,7 +320,7 @@ class PairContacts:
             self._ss.append((ia, ib, float(sum(radii))))
             self._ss_pairs.append(_Pair(name, group, pool, {"spheresRadii": radii,
                                                             **self._law_parameters(law, layer, slowest)}, centres))
-            self._ss_frequency.append(design_frequency_rad_s(law, reduced_mass))
+            self._ss_frequency.append(frequency)
 
     def finish(self) -> None:
         """Freeze the pair tables and add the pools' Exudyn objects (after the last pair is added)."""
