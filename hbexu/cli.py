@@ -159,13 +159,12 @@ def _print_pedestrian_summary(document: dict[str, Any], config: Any) -> None:
         c = document["convergence"]
         print(f"half time step: peak {c['peak_change_relative']:+.2%}, time {c['peak_time_change_relative']:+.2%}")
         if "event" in c:
+            from hbexu.scenarios.impact import EVENT_CONVERGENCE_KEYS
+
             changes = c["event_change_relative"]
-            named = {"ground_impact_time_s": "ground impact time", "ground_impact_head_acceleration_peak_cfc1000_g":
-                     "ground impact peak", "ground_impact_hic15": "its HIC15", "throw_distance_m": "throw",
-                     "rest_time_s": "rest time"}
-            print("half time step, the whole event: " + ", ".join(
+            print("half time step, the whole event: " + "; ".join(
                 f"{label} {'n/a' if changes[key] is None else format(changes[key], '+.1%')}"
-                for key, label in named.items()))
+                for key, label in EVENT_CONVERGENCE_KEYS.items()))
     if "literature_checks" in document:
         checks = document["literature_checks"]
         print(f"published figures: {checks['inside']} of {checks['total']} inside their range "

@@ -44,27 +44,22 @@ def matrix_to_rotation_vector(rotation: ArrayLike) -> NDArray[np.float64]:
     Through the unit quaternion by Shepperd's method (the largest of its four components computed first, so
     that no division is by a small number) and ``angle = 2 atan2(|v|, w)``: accurate at every angle, up to pi."""
     r = np.asarray(rotation, dtype=float)
-    flat = r.reshape(-1, 3, 3)
-    d0, d1, d2 = flat[:, 0, 0], flat[:, 1, 1], flat[:, 2, 2]
+    m = r.reshape(-1, 3, 3)
+    d0, d1, d2 = m[:, 0, 0], m[:, 1, 1], m[:, 2, 2]
     trace = d0 + d1 + d2
-    # candidates 4 w^2, 4 x^2, 4 y^2, 4 z^2; the largest is at least 1
-    choice = np.argmax(np.stack([trace, d0, d1, d2], axis=1), axis=1)
-    q = np.empty((len(flat), 4))
-    for index, big in enumerate((1.0 + trace, 1.0 + d0 - d1 - d2, 1.0 - d0 + d1 - d2, 1.0 - d0 - d1 + d2)):
-        rows = choice == index
-        if not rows.any():
-            continue
-        s = 2.0 * np.sqrt(big[rows])
-        mr = flat[rows]
-        w = {0: 0.25 * s, 1: (mr[:, 2, 1] - mr[:, 1, 2]) / s, 2: (mr[:, 0, 2] - mr[:, 2, 0]) / s,
-             3: (mr[:, 1, 0] - mr[:, 0, 1]) / s}
-        x = {0: (mr[:, 2, 1] - mr[:, 1, 2]) / s, 1: 0.25 * s, 2: (mr[:, 0, 1] + mr[:, 1, 0]) / s,
-             3: (mr[:, 0, 2] + mr[:, 2, 0]) / s}
-        y = {0: (mr[:, 0, 2] - mr[:, 2, 0]) / s, 1: (mr[:, 0, 1] + mr[:, 1, 0]) / s, 2: 0.25 * s,
-             3: (mr[:, 1, 2] + mr[:, 2, 1]) / s}
-        z = {0: (mr[:, 1, 0] - mr[:, 0, 1]) / s, 1: (mr[:, 0, 2] + mr[:, 2, 0]) / s,
-             2: (mr[:, 1, 2] + mr[:, 2, 1]) / s, 3: 0.25 * s}
-        q[rows] = np.column_stack([w[index], x[index], y[index], z[index]])
+    # 4 w^2, 4 x^2, 4 y^2, 4 z^2 (the largest is at least 1) and the other products of two components, times 4:
+    # w x, w y, w z from the skew part, x y, x z, y z from the symmetric part
+    big = np.stack([1.0 + trace, 1.0 + d0 - d1 - d2, 1.0 - d0 + d1 - d2, 1.0 - d0 - d1 + d2], axis=1)
+    wx, wy, wz = m[:, 2, 1] - m[:, 1, 2], m[:, 0, 2] - m[:, 2, 0], m[:, 1, 0] - m[:, 0, 1]
+    xy, xz, yz = m[:, 0, 1] + m[:, 1, 0], m[:, 0, 2] + m[:, 2, 0], m[:, 1, 2] + m[:, 2, 1]
+    # row k holds 4 q_k (w, x, y, z); divided by s = 4 q_k it is the quaternion (its own entry is set apart)
+    products = np.stack([np.stack([big[:, 0], wx, wy, wz], axis=1), np.stack([wx, big[:, 1], xy, xz], axis=1),
+                         np.stack([wy, xy, big[:, 2], yz], axis=1), np.stack([wz, xz, yz, big[:, 3]], axis=1)], axis=1)
+    rows = np.arange(len(m))
+    choice = np.argmax(np.stack([trace, d0, d1, d2], axis=1), axis=1)  # the largest of the four
+    s = 2.0 * np.sqrt(big[rows, choice])
+    q = products[rows, choice] / s[:, None]
+    q[rows, choice] = 0.25 * s
     q[q[:, 0] < 0] *= -1.0  # w >= 0: the angle is at most pi
     v = q[:, 1:]
     norm = np.linalg.norm(v, axis=1)

@@ -322,12 +322,11 @@ def _convergence_block(data: ReportData) -> Block:
              _ms(data, "convergence.peak_cfc1000_time_s.1"), _percent(data, "convergence.peak_time_change_relative")),
             ("both within 2 %", "", "", verdict))
     if data.has("convergence.event"):
-        labels = {"ground_impact_time_s": "head ground impact, time", "ground_impact_head_acceleration_peak_cfc1000_g":
-                  "head ground impact, peak CFC 1000", "ground_impact_hic15": "head ground impact, HIC15",
-                  "throw_distance_m": "throw distance", "rest_time_s": "time to rest"}
+        from hbexu.scenarios.impact import EVENT_CONVERGENCE_KEYS
+
         rows += tuple((label, _event_value(data, key, 0), _event_value(data, key, 1),
                        _percent(data, f"convergence.event_change_relative.{key}"))
-                      for key, label in labels.items())
+                      for key, label in EVENT_CONVERGENCE_KEYS.items())
     return Table("Step-size convergence", ("", "h", "h / 2", "change"), rows,
                  note="The same run at half the time step; the change is relative to the run at h. A run to rest "
                       "also compares the whole event: after the vehicle the body tumbles for a second or more, and "

@@ -23,6 +23,7 @@ import numpy as np
 
 from hbexu.analysis import Channel
 from hbexu.scenarios.time_zero import CONTACT_THRESHOLD_N
+from hbexu.scenarios.to_rest import body_cg_m
 
 #: energy the integration may create, relative to the vehicle's work (plus an absolute floor, J)
 ENERGY_TOLERANCE_RELATIVE = 0.02
@@ -121,13 +122,6 @@ def self_penetration(system: Any, poses: Mapping[str, np.ndarray]) -> dict[str, 
             "self_overlap_without_contact_max_m": untouched}
 
 
-def body_cg(system: Any, poses: Mapping[str, np.ndarray]) -> np.ndarray:
-    """Whole-body CG over the stored poses, (n, 3), global frame, m."""
-    segments = system.model.subject.segments
-    total = sum(segment.mass_kg for segment in segments.values())
-    return sum(segment.mass_kg * poses[f"{name}_position_m"] for name, segment in segments.items()) / total
-
-
 def projection(system: Any, channels: Mapping[str, Channel], poses: Mapping[str, np.ndarray]) -> dict[str, Any]:
     """The body's horizontal CG speed when its vehicle contact ends (or at the end of the run), and its ratio
     to the vehicle's speed at first contact (the impact speed, as accident reconstruction relates throw
@@ -135,7 +129,8 @@ def projection(system: Any, channels: Mapping[str, Channel], poses: Mapping[str,
     time_s = poses["time_s"]
     if len(time_s) < 3:
         return {}
-    velocity = np.gradient(body_cg(system, poses), time_s, axis=0)
+    masses = {name: segment.mass_kg for name, segment in system.model.subject.segments.items()}
+    velocity = np.gradient(body_cg_m(poses, masses), time_s, axis=0)
     force = np.linalg.norm(channels["body_contact_force_global"].values, axis=1)
     in_contact = np.interp(time_s, channels["body_contact_force_global"].time_s, force) >= CONTACT_THRESHOLD_N
     touched = np.flatnonzero(in_contact)

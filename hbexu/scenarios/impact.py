@@ -414,6 +414,9 @@ def convergence_check(config: ImpactConfig, result: ImpactResult) -> dict[str, A
     return check
 
 
-#: the figures of a run to rest whose change at half the time step ``convergence_check`` reports
-EVENT_CONVERGENCE_KEYS = ("ground_impact_time_s", "ground_impact_head_acceleration_peak_cfc1000_g",
-                          "ground_impact_hic15", "throw_distance_m", "rest_time_s")
+#: the figures of a run to rest whose change at half the time step ``convergence_check`` reports, and what they
+#: are called in the report and in ``simulate``'s output
+EVENT_CONVERGENCE_KEYS = {"ground_impact_time_s": "head ground impact, time",
+                          "ground_impact_head_acceleration_peak_cfc1000_g": "head ground impact, peak CFC 1000",
+                          "ground_impact_hic15": "head ground impact, HIC15", "throw_distance_m": "throw distance",
+                          "rest_time_s": "time to rest"}

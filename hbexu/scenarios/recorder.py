@@ -21,7 +21,7 @@ from hbexu.scenarios.to_rest import RestWatch
 #: time-step refinement during strikes (see StepRecorder.step_divisor). 12 steps per radian of the stiffest
 #: striking contact (75 per period; velocity Verlet's phase error (w h)^2 / 24 is then 0.03 %): the validation
 #: impact's head peak is within 0.4 % of that with 32 (0.3 % for the smallest and largest subject) and within
-#: 0.3 % of the half-step run, with 21 % fewer steps (README, Performance)
+#: 0.35 % of the half-step run, with 21 % fewer steps (README, Performance)
 STRIKE_SPEED_M_S = 0.5
 STEPS_PER_STRIKE_RADIAN = 12.0
 MAX_STEP_DIVISOR = 4
@@ -138,9 +138,9 @@ class StepRecorder:
         self.head_vehicle_force_N.append(self.pairs.group_force_N(self.pairs.active_objects("head_vehicle")))
         if self._vehicle_from_pairs:
             self.body_vehicle_force_N.append(self.pairs.group_force_N(self.pairs.active_objects("body_vehicle")))
-        head_road = self.pairs.active_objects("head_road")
-        self.head_road_force_N.append(self.pairs.group_force_N(head_road))
-        self.road_force_N.append(self.pairs.group_force_N(self.pairs.active_objects("body_road") + head_road))
+        head_road = self.pairs.group_force_N(self.pairs.active_objects("head_road"))
+        self.head_road_force_N.append(head_road)
+        self.road_force_N.append(self.pairs.group_force_N(self.pairs.active_objects("body_road")) + head_road)
         kinetic, potential, fastest = self.energies_J(mbs)
         self.kinetic_energy_J.append(kinetic)
         self.potential_energy_J.append(potential)
