@@ -376,12 +376,12 @@ def contact_switching(config: ImpactConfig) -> tuple[float, float, float]:
 
 
 def release_time_s(config: ImpactConfig) -> float:
-    """When the van has closed the initial gap (x = v0 t - a t^2 / 2), s."""
+    """When the vehicle has closed the initial gap (x = v0 t - a t^2 / 2), s."""
     v0, a, gap = config.vehicle.speed_kmh * KMH_TO_M_S, config.vehicle.deceleration_m_s2, config.vehicle.initial_gap_m
     if a == 0:
         return gap / v0
     if v0**2 < 2 * a * gap:
-        raise HbexuInputError(f"the van stops ({v0:.2f} m/s braking at {a} m/s^2) before it closes the "
+        raise HbexuInputError(f"the vehicle stops ({v0:.2f} m/s braking at {a} m/s^2) before it closes the "
                               f"{gap} m gap")
     return (v0 - np.sqrt(v0**2 - 2 * a * gap)) / a
 
