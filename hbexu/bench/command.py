@@ -145,6 +145,32 @@ def _study(args: argparse.Namespace) -> int:
     return 0
 
 
+def _tree_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--pairs", type=int, nargs="+", default=[0, 20], help="switched-on contact pairs on the "
+                        "segments, not touching (0 20; the validation impact has about 18 switched on)")
+    parser.add_argument("--steps", type=positive_int, default=3000, help="time steps of 1e-4 s per run (3000)")
+    parser.add_argument("--repeats", type=positive_int, default=3, help="timed runs per case (3)")
+
+
+def _tree(args: argparse.Namespace) -> int:
+    from hbexu.bench.kinematic_tree import step_cost_us
+    from hbexu.errors import HbexuInputError
+    from hbexu.subject import make_subject
+
+    if any(pairs < 0 for pairs in args.pairs):
+        raise HbexuInputError(f"--pairs must be 0 or more, got {args.pairs}")
+    subject = make_subject()
+    _print(f"free fall of the standing body, velocity Verlet, {args.steps} steps of 1e-4 s; median of "
+           f"{args.repeats} runs: hbexu's 15 bodies and 14 penalty joints (with the limit law) against one "
+           f"kinematic tree of 40 joint coordinates (linear joint damping, no limit law)")
+    for pairs in args.pairs:
+        penalty = step_cost_us(subject, "penalty", pairs, args.steps, args.repeats)
+        tree = step_cost_us(subject, "tree", pairs, args.steps, args.repeats)
+        _print(f"  {pairs} switched-on pairs: penalty joints {penalty:.1f} us a step, kinematic tree {tree:.1f} us "
+               f"a step ({tree / penalty:.1f} x)")
+    return 0
+
+
 BENCHMARKS = {
     "model": Benchmark("free fall of the model: compiled against plain-Python joint-limit functions",
                        _timing_arguments, _model),
@@ -152,6 +178,8 @@ BENCHMARKS = {
                         "per solver path", _impact_arguments, _impact),
     "event": Benchmark("the whole pedestrian-vehicle event to rest (vehicle, flight, ground, slide): wall time "
                        "per simulated second and where the time goes", _event_arguments, _event),
+    "kinematic-tree": Benchmark("minimal coordinates (one Exudyn kinematic tree) against the penalty joints: "
+                                "the cost of a step, alone and with switched-on contact pairs", _tree_arguments, _tree),
     "study": Benchmark("parameter-study throughput (cases per minute) with 1 and 2 Dask workers",
                        _study_arguments, _study),
 }
