@@ -252,3 +252,37 @@ def test_a_falling_arm_stops_on_the_thorax_as_its_curves_say(mbs):
     assert 0.5 * bound < overlap.max() < bound < 0.5 * min(r_arm, r_thorax)  # 16 mm of at most 17 mm
     assert float(law.force_N([overlap[-1]])[0]) == pytest.approx(mass * 9.81, rel=0.01)  # at rest on the law
     np.testing.assert_allclose(law.force_N(curve.penetration_m), curve.force_N, rtol=law.fit_error + 1e-9)
+
+
+def test_a_groups_force_reads_only_touching_pairs_and_equals_every_objects_force(mbs):
+    """``group_force_N`` reads only the switched-on pairs whose gap bound is below contact when a switching is
+    due (the others carry no force): through a layered drop its sum equals that of all the group's objects,
+    while switched-on layers that do not touch yet are left out."""
+    import exudyn as exu
+
+    law = contact_law([loading_curves()["thigh"], linear_curve("plate", 1e9)], 0.3, 0.0)
+    node, body, sphere = _ball(mbs, height_m=0.05 + 1e-4, velocity=(0, 0, -5.0))
+    # a margin below the layers' onsets: the deeper layers switch on during the drop, so switchings are due
+    pairs = PairContacts(mbs, 0.004, 1e-3, 0.1)
+    pairs.add_sphere_surface(sphere, _plate(mbs), law, "test")
+    pairs.finish()
+    mbs.Assemble()
+    pairs.update(0.0, force=True)
+    seen = {"touching": 0, "apart": 0}
+
+    def between(m, t):
+        read = pairs.group_force_N("test", t)
+        every = np.sum([m.GetObjectOutput(int(i), exu.OutputVariableType.Force) for i in pairs.groups["test"].objects],
+                       axis=0)
+        np.testing.assert_allclose(read, every, rtol=1e-12, atol=1e-9)
+        state = [m.GetNodeOutput(pairs._slot_data[slot], exu.OutputVariableType.Coordinates)[0]
+                 for slot in range(pairs.object_count)]
+        on = [m.GetObjectParameter(int(i), "activeConnector") for i in pairs.groups["test"].objects]
+        seen["touching"] += any(gap < 0 and active for gap, active in zip(state, on))
+        seen["apart"] += any(gap > 0 and active for gap, active in zip(state, on))
+        pairs.update(t)
+        return True
+
+    run(mbs, SolverSettings(end_time_s=0.03, time_step_s=2.5e-5, solver="velocity_verlet"), between=between,
+        period_s=1e-3)
+    assert seen["touching"] > 3 and seen["apart"] > 3

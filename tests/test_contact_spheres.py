@@ -101,3 +101,75 @@ def test_contact_sphere_is_validated_and_read_only():
         ContactSphere("head", np.zeros(3), 0.1, "elbow")
     with pytest.raises(HbexuInputError, match="unknown segment"):
         ContactSphere("tail", np.zeros(3), 0.1, "head")
+
+
+def test_the_self_overlap_check_finds_what_every_sphere_pair_at_every_sample_finds():
+    """:func:`hbexu.scenarios.checks.self_penetration` looks at a segment pair only where their CGs come within
+    reach: on tumbling random poses it must report the deepest overlap of all sphere pairs of unjoined segments
+    at all samples (brute force here), with its pair, time and the overlap of the pairs outside the table."""
+    from types import SimpleNamespace
+
+    from hbexu.contact.self_contact import self_contact_segment_pairs
+    from hbexu.rotations import rotation_vector_to_matrix
+    from hbexu.scenarios.checks import self_penetration
+
+    subject = make_subject()
+    rng = np.random.default_rng(7)
+    samples = 60
+    poses = {"time_s": np.arange(samples) * 1e-3}
+    for name in subject.segments:  # segments scattered in a 0.5 m box: many near, some overlapping
+        poses[f"{name}_position_m"] = rng.uniform(-0.25, 0.25, 3) + np.cumsum(rng.normal(0, 0.02, (samples, 3)), 0)
+        poses[f"{name}_rotation"] = rotation_vector_to_matrix(rng.normal(0, 1.5, (samples, 3)))
+    result = self_penetration(SimpleNamespace(model=SimpleNamespace(subject=subject)), poses)
+
+    joined = {frozenset((j.parent, j.child)) for j in subject.joints.values()}
+    in_table = {frozenset(pair) for pair in self_contact_segment_pairs(subject)}
+    spheres = [(name, k, s) for name, items in contact_spheres(subject).items() for k, s in enumerate(items)]
+    best, outside = (0.0, None, None), 0.0
+    for i, (first, k, a) in enumerate(spheres):
+        for second, m, b in spheres[i + 1:]:
+            if first == second or frozenset((first, second)) in joined:
+                continue
+            ca = poses[f"{first}_position_m"] + poses[f"{first}_rotation"] @ a.centre_m
+            cb = poses[f"{second}_position_m"] + poses[f"{second}_rotation"] @ b.centre_m
+            depth = a.radius_m + b.radius_m - np.linalg.norm(ca - cb, axis=1)
+            if depth.max() > best[0]:
+                best = (float(depth.max()), f"{first} sphere {k} / {second} sphere {m}", float(np.argmax(depth)) * 1e-3)
+            if frozenset((first, second)) not in in_table:
+                outside = max(outside, float(depth.max()))
+    assert best[0] > 0.01 and outside > 0.0  # the case exercises both kinds
+    assert result["self_contact_penetration_max_m"] == pytest.approx(best[0], abs=1e-12)
+    assert result["self_contact_penetration_max_pair"] == best[1]
+    assert result["self_contact_penetration_max_time_s"] == pytest.approx(best[2])
+    assert result["self_overlap_without_contact_max_m"] == pytest.approx(outside, abs=1e-12)
+
+
+def test_the_self_overlap_check_finds_an_overlap_at_the_full_reach_of_two_segments():
+    """Two unjoined segments far apart but for their outermost spheres, which overlap by 1 mm: the CGs are
+    1 mm inside the segments' reach (the check's pruning must not leave them out); every other segment is far."""
+    from types import SimpleNamespace
+
+    from scipy.spatial.transform import Rotation
+
+    from hbexu.scenarios.checks import self_penetration
+
+    subject = make_subject()
+    spheres = contact_spheres(subject)
+    first, second = "left_lower_leg", "right_lower_arm"
+
+    def outermost(name):
+        return max(spheres[name], key=lambda s: np.linalg.norm(s.centre_m) + s.radius_m)
+
+    a, b = outermost(first), outermost(second)
+    u = a.centre_m / np.linalg.norm(a.centre_m)
+    turn = Rotation.align_vectors([-u], [b.centre_m / np.linalg.norm(b.centre_m)])[0].as_matrix()
+    place = {name: np.array([10.0 * k, 50.0, 0.0]) for k, name in enumerate(subject.segments)}
+    place[first] = np.zeros(3)
+    place[second] = u * (np.linalg.norm(a.centre_m) + a.radius_m + b.radius_m + np.linalg.norm(b.centre_m) - 1e-3)
+    poses = {"time_s": np.zeros(1)}
+    for name in subject.segments:
+        poses[f"{name}_position_m"] = place[name][None]
+        poses[f"{name}_rotation"] = (turn if name == second else np.eye(3))[None]
+    result = self_penetration(SimpleNamespace(model=SimpleNamespace(subject=subject)), poses)
+    assert result["self_contact_penetration_max_m"] == pytest.approx(1e-3, abs=1e-9)
+    assert result["self_contact_penetration_max_pair"].startswith(first) and second in result["self_contact_penetration_max_pair"]

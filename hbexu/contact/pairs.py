@@ -71,6 +71,9 @@ def minimum_impact_speed_m_s(law: ContactLaw, mass_kg: float, reference_speed_m_
 MAX_ONSET_FRACTION = 0.8
 #: pool objects (see pool_size): every pair of a small pool gets one; larger pools a share of their pairs
 POOL_MINIMUM = 8
+#: a pair whose gap bound is at least this is apart: its force is zero and is not read (the bound is exact to
+#: rounding, 1e-15 m; Exudyn's pairs push only at a negative gap)
+TOUCHING_M = 1e-9
 POOL_SHARE = 0.25
 
 
@@ -230,6 +233,8 @@ class PairContacts:
         self._gaps: NDArray[np.float64] | None = None
         self._gaps_time = 0.0
         self._closing: NDArray[np.float64] | None = None
+        # the gaps measured for the switching due at a time (the force samples read them first)
+        self._due: tuple[float, NDArray[np.float64]] | None = None
         self.switchings = 0
         self.dropped_layers = 0
         #: how many times a pair due to be switched on found its pool's objects all taken (it is served at a
@@ -344,7 +349,8 @@ class PairContacts:
         self.groups = {name: PairGroup(name, np.array([self._slot_object[slot] for pool in self._pools.values()
                                                        if pool.group == name for slot in pool.slots], dtype=np.int64))
                        for name in names}
-        self._group_active: dict[str, list[int]] = {name: [] for name in names}
+        #: the switched-on pairs of each group
+        self._group_active: dict[str, NDArray[np.int64]] = {name: np.zeros(0, dtype=np.int64) for name in names}
 
     def _finish_triangles(self) -> None:
         """Per body that carries surfaces: its triangles' planes and in-plane outward edge normals (for the
@@ -513,9 +519,9 @@ class PairContacts:
         The next switching comes after ``period_s``, or later while every pair that is off is so far away
         that it cannot close its gap at ``closing_speed_m_s`` before then (at most 10 periods).
         """
-        if not force and t + 1e-12 < self._next_update:
+        gaps = self._due_gaps_m(t, force)
+        if gaps is None:
             return
-        gaps = self.gaps_m()
         if self._gaps is not None and t > self._gaps_time:
             self._closing = (self._gaps - gaps) / (t - self._gaps_time)
         self._gaps, self._gaps_time = gaps, t
@@ -526,6 +532,15 @@ class PairContacts:
         self._next_update = t + min(max(0.5 * quiet, self.period_s), 10 * self.period_s)
         if force or not np.array_equal(wanted, self._active):
             self._switch(wanted, gaps, force)
+
+    def _due_gaps_m(self, t: float, force: bool = False) -> NDArray[np.float64] | None:
+        """Every pair's gap at ``t`` when a switching is due then (always when ``force``), else None; measured
+        once per time (a forced switching measures anew)."""
+        if not force and t + 1e-12 < self._next_update:
+            return None
+        if force or self._due is None or self._due[0] != t:
+            self._due = (t, self.gaps_m())
+        return self._due[1]
 
     def _switch(self, wanted: NDArray[np.bool_], gaps: NDArray[np.float64], force: bool) -> None:
         """Switch off the pairs no longer wanted, then on the wanted ones, the nearest first (should a pool run
@@ -545,8 +560,7 @@ class PairContacts:
         self.switchings += len(off) + len(served)
         if len(off) or len(served) or force:
             active = np.flatnonzero(self._active)
-            objects = self._slot_object[self._pair_slot[active]]
-            self._group_active = {name: objects[self._group_of[active] == index].tolist()
+            self._group_active = {name: active[self._group_of[active] == index]
                                   for index, name in enumerate(self._group_active)}
 
     def _switch_on(self, pair: int) -> bool:
@@ -604,16 +618,21 @@ class PairContacts:
         striking = self._active & (self._closing > speed_m_s) & (self._gaps < self._closing * within_s)
         return float(self._design_frequency[striking].max(initial=0.0))
 
-    def active_objects(self, group: str) -> list[int]:
-        """Pair objects of a group that are switched on now."""
-        return self._group_active.get(group, [])
-
-    def group_force_N(self, objects: Sequence[int]) -> NDArray[np.float64]:
-        """Sum of the contact forces of pair objects on their spheres, global frame, N."""
-        if not objects:
+    def group_force_N(self, group: str, t: float) -> NDArray[np.float64]:
+        """Sum of the contact forces of a group's switched-on pairs on their spheres at time ``t`` (the state
+        Exudyn has now), global frame, N. When a switching is due at ``t`` its gaps are measured here already
+        and only the pairs whose gap bound is below :data:`TOUCHING_M` are read: the others are apart and carry
+        no force (a pair object pushes only at a negative gap)."""
+        pairs = self._group_active.get(group)
+        if pairs is None or not len(pairs):
             return np.zeros(3)
+        gaps = self._due_gaps_m(t)
+        if gaps is not None:
+            pairs = pairs[gaps[pairs] < TOUCHING_M]
+            if not len(pairs):
+                return np.zeros(3)
         output, force = self._mbs.GetObjectOutput, self._force
-        return np.sum([output(index, force) for index in objects], axis=0)
+        return np.sum([output(int(index), force) for index in self._slot_object[self._pair_slot[pairs]]], axis=0)
 
 
 def _triangle_frames(triangles: NDArray[np.float64]) -> tuple[NDArray[np.float64], ...]:

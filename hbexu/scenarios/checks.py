@@ -84,42 +84,53 @@ def self_penetration(system: Any, poses: Mapping[str, np.ndarray]) -> dict[str, 
     in_table = {frozenset(pair) for pair in self_contact_segment_pairs(subject)}
     spheres = [(name, index, sphere) for name, items in contact_spheres(subject).items()
                for index, sphere in enumerate(items)]
-    centres = np.stack([poses[f"{name}_position_m"] + np.einsum("nij,j->ni", poses[f"{name}_rotation"], sphere.centre_m)
-                        for name, _, sphere in spheres], axis=1)  # (samples, spheres, 3)
-    radii = np.array([sphere.radius_m for _, _, sphere in spheres])
-    # segments whose CGs never come closer than their spheres reach cannot overlap: their pairs are left out
-    # (a long run's poses against every sphere pair would be most of the post-processing)
     names = list(dict.fromkeys(name for name, _, _ in spheres))
-    reach = {name: max(np.linalg.norm(sphere.centre_m) + sphere.radius_m for n, _, sphere in spheres if n == name)
+    members = {name: np.array([k for k, (n, _, _) in enumerate(spheres) if n == name]) for name in names}
+    radii = np.array([sphere.radius_m for _, _, sphere in spheres])
+    local = np.array([sphere.centre_m for _, _, sphere in spheres])
+    # two segments whose CGs are farther apart than their spheres reach cannot overlap: each segment pair is
+    # checked only at the samples where they are within reach (a long run's poses against every sphere pair
+    # would be most of the post-processing); outside them every depth is negative
+    reach = {name: float(np.max(np.linalg.norm(local[members[name]], axis=1) + radii[members[name]]))
              for name in names}
-    near = {frozenset((first, second)) for k, first in enumerate(names) for second in names[k + 1:]
-            if np.min(np.linalg.norm(poses[f"{first}_position_m"] - poses[f"{second}_position_m"], axis=1),
-                      initial=np.inf) < reach[first] + reach[second]}
-    a, b = np.triu_indices(len(spheres), 1)
-    keep = np.array([spheres[i][0] != spheres[j][0] and frozenset((spheres[i][0], spheres[j][0])) not in joined
-                     and frozenset((spheres[i][0], spheres[j][0])) in near for i, j in zip(a, b)], dtype=bool)
-    a, b = a[keep], b[keep]
-    if not len(a):
+    centres: dict[str, np.ndarray] = {}  # each segment's sphere centres at every sample, (samples, spheres, 3)
+
+    def segment_centres(name: str, rows: np.ndarray) -> np.ndarray:
+        if name not in centres:
+            centres[name] = poses[f"{name}_position_m"][:, None, :] + \
+                np.einsum("nij,kj->nki", poses[f"{name}_rotation"], local[members[name]])
+        return centres[name][rows]
+
+    # per segment pair: its deepest overlap (depth, sample, first sphere, second sphere, in the table)
+    found = []
+    for k, first in enumerate(names):
+        for second in names[k + 1:]:
+            if frozenset((first, second)) in joined:
+                continue
+            distance = np.linalg.norm(poses[f"{first}_position_m"] - poses[f"{second}_position_m"], axis=1)
+            rows = np.flatnonzero(distance < reach[first] + reach[second])
+            if not len(rows):
+                continue
+            depth = radii[members[first]][None, :, None] + radii[members[second]][None, None, :] - np.linalg.norm(
+                segment_centres(first, rows)[:, :, None] - segment_centres(second, rows)[:, None, :], axis=3)
+            row, i, j = np.unravel_index(int(np.argmax(depth)), depth.shape)
+            found.append((float(depth[row, i, j]), int(rows[row]), int(members[first][i]), int(members[second][j]),
+                          frozenset((first, second)) in in_table))
+    positive = [entry for entry in found if entry[0] > 0.0]
+    if not positive:
         return {"self_contact_penetration_max_m": 0.0, "self_contact_penetration_max_pair": None,
                 "self_contact_penetration_max_time_s": None, "self_contact_penetration_max_force_N": None,
                 "self_contact_penetration_max_curve_end_m": None, "self_overlap_without_contact_max_m": 0.0}
-    depth = radii[a] + radii[b] - np.linalg.norm(centres[:, a] - centres[:, b], axis=2)
-    contact = np.array([frozenset((spheres[i][0], spheres[j][0])) in in_table for i, j in zip(a, b)])
-    sample, pair = np.unravel_index(int(np.argmax(depth)), depth.shape)
-    first, second = spheres[a[pair]], spheres[b[pair]]
-    deepest = float(max(depth[sample, pair], 0.0))
-    force = None
-    if contact[pair]:
-        law = self_contact_law(first[0], second[0], 0.5, 0.0)
-        force = float(law.force_N([deepest])[0])
-    untouched = float(max(depth[:, ~contact].max(), 0.0)) if (~contact).any() else 0.0
+    # the deepest; of equal depths the earliest sample, then the first sphere pair
+    deepest, sample, a, b, contact = min(positive, key=lambda entry: (-entry[0], entry[1], entry[2], entry[3]))
+    first, second = spheres[a], spheres[b]
+    law = self_contact_law(first[0], second[0], 0.5, 0.0) if contact else None
     return {"self_contact_penetration_max_m": deepest,
             "self_contact_penetration_max_pair": f"{first[0]} sphere {first[1]} / {second[0]} sphere {second[1]}",
             "self_contact_penetration_max_time_s": float(poses["time_s"][sample]),
-            "self_contact_penetration_max_force_N": force,
-            "self_contact_penetration_max_curve_end_m":
-                float(self_contact_law(first[0], second[0], 0.5, 0.0).curve.penetration_m[-1]) if contact[pair] else None,
-            "self_overlap_without_contact_max_m": untouched}
+            "self_contact_penetration_max_force_N": float(law.force_N([deepest])[0]) if law else None,
+            "self_contact_penetration_max_curve_end_m": float(law.curve.penetration_m[-1]) if law else None,
+            "self_overlap_without_contact_max_m": max([entry[0] for entry in positive if not entry[4]], default=0.0)}
 
 
 def projection(system: Any, channels: Mapping[str, Channel], poses: Mapping[str, np.ndarray]) -> dict[str, Any]:

@@ -135,12 +135,13 @@ class StepRecorder:
     def sample(self, mbs: Any, t: float) -> None:
         """Record the contact forces and energies now (the first call sets the initial energy)."""
         self.time_s.append(t)
-        self.head_vehicle_force_N.append(self.pairs.group_force_N(self.pairs.active_objects("head_vehicle")))
+        force = self.pairs.group_force_N
+        self.head_vehicle_force_N.append(force("head_vehicle", t))
         if self._vehicle_from_pairs:
-            self.body_vehicle_force_N.append(self.pairs.group_force_N(self.pairs.active_objects("body_vehicle")))
-        head_road = self.pairs.group_force_N(self.pairs.active_objects("head_road"))
+            self.body_vehicle_force_N.append(force("body_vehicle", t))
+        head_road = force("head_road", t)
         self.head_road_force_N.append(head_road)
-        self.road_force_N.append(self.pairs.group_force_N(self.pairs.active_objects("body_road")) + head_road)
+        self.road_force_N.append(force("body_road", t) + head_road)
         kinetic, potential, fastest = self.energies_J(mbs)
         self.kinetic_energy_J.append(kinetic)
         self.potential_energy_J.append(potential)
@@ -160,8 +161,9 @@ class StepRecorder:
             return False
         self.sample(mbs, t)
         if self.vehicle_work is not None:
-            excess = self.kinetic_energy_J[-1] + self.potential_energy_J[-1] - self._initial_energy - self.vehicle_work()
-            self._largest_work = max(self._largest_work, abs(self.vehicle_work()))
+            work = self.vehicle_work()
+            excess = self.kinetic_energy_J[-1] + self.potential_energy_J[-1] - self._initial_energy - work
+            self._largest_work = max(self._largest_work, abs(work))
             tolerance = ENERGY_TOLERANCE_RELATIVE * self._largest_work + ENERGY_TOLERANCE_J
             if excess > tolerance:
                 self.broken = (f"the body gained {excess:.1f} J more than the vehicle gave it (tolerance "
