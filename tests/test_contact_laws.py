@@ -65,18 +65,18 @@ def test_bad_curves_and_coefficients_are_rejected():
         contact_law([linear_curve("a", 1e5)], 0.0, 0.3)
 
 
-def _ball(mbs, mass_kg=4.0, radius_m=0.05, height_m=0.2, velocity=(0.0, 0.0, -5.0)):
+def _ball(mbs, mass_kg=4.0, radius_m=0.05, height_m=0.2, velocity=(0.0, 0.0, -5.0), x_m=0.0, segment="head"):
     from exudyn.itemInterface import LoadMassProportional, MarkerBodyMass, MarkerBodyRigid, NodeRigidBodyRotVecLG, \
         ObjectRigidBody
 
     inertia = 0.4 * mass_kg * radius_m**2
-    node = mbs.AddNode(NodeRigidBodyRotVecLG(referenceCoordinates=[0, 0, height_m, 0, 0, 0],
+    node = mbs.AddNode(NodeRigidBodyRotVecLG(referenceCoordinates=[x_m, 0, height_m, 0, 0, 0],
                                              initialVelocities=list(velocity) + [0, 0, 0]))
     body = mbs.AddObject(ObjectRigidBody(nodeNumber=node, mass=mass_kg, inertia=[inertia] * 3 + [0, 0, 0]))
     mbs.AddLoad(LoadMassProportional(markerNumber=mbs.AddMarker(MarkerBodyMass(bodyNumber=body)),
                                      loadVector=[0, 0, -9.81]))
     marker = mbs.AddMarker(MarkerBodyRigid(bodyNumber=body))
-    return node, body, Sphere("head", "head", node, marker, np.zeros(3), radius_m, mass_kg)
+    return node, body, Sphere(segment, "head", node, marker, np.zeros(3), radius_m, mass_kg)
 
 
 def _plate(mbs):
@@ -286,3 +286,23 @@ def test_a_groups_force_reads_only_touching_pairs_and_equals_every_objects_force
     run(mbs, SolverSettings(end_time_s=0.03, time_step_s=2.5e-5, solver="velocity_verlet"), between=between,
         period_s=1e-3)
     assert seen["touching"] > 3 and seen["apart"] > 3
+
+
+def test_a_pair_closing_faster_than_the_margin_allows_is_switched_on_before_it_touches(mbs):
+    """Two spheres meeting at 60 m/s, four times the closing speed the switching was set up for (15 m/s, a
+    20 mm margin per 1 ms; a third sphere resting 25 mm above a plate keeps the switching at every period, as
+    the many near pairs of a body do): measured closing at that speed, the pair is switched on ahead and starts
+    at its impact speed, not inside the other sphere."""
+    law = contact_law([loading_curves()["head"], loading_curves()["head"]], 0.5, 0.0)
+    _, _, a = _ball(mbs, height_m=1.0, velocity=(30.0, 0.0, 0.0), x_m=0.0, segment="left_foot")
+    _, _, b = _ball(mbs, height_m=1.0, velocity=(-30.0, 0.0, 0.0), x_m=0.5, segment="right_foot")
+    _, _, resting = _ball(mbs, height_m=0.05 + 0.025, velocity=(0.0, 0.0, 0.0), x_m=0.25, segment="pelvis")
+    pairs = PairContacts(mbs, 0.02, 1e-3, 0.1, closing_speed_m_s=15.0)
+    pairs.add_sphere_pair(a, b, law, "test")
+    pairs.add_sphere_surface(resting, _plate(mbs), law, "plate")
+    pairs.finish()
+    mbs.Assemble()
+    pairs.update(0.0, force=True)
+    run(mbs, SolverSettings(end_time_s=0.009, time_step_s=1e-5, solver="velocity_verlet"),
+        between=lambda m, t: pairs.update(t) or True, period_s=1e-3)
+    assert pairs.switchings >= 1 and pairs.late_activation_m == 0.0

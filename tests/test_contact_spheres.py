@@ -103,16 +103,20 @@ def test_contact_sphere_is_validated_and_read_only():
         ContactSphere("tail", np.zeros(3), 0.1, "head")
 
 
-def test_the_self_overlap_check_finds_what_every_sphere_pair_at_every_sample_finds():
+def test_the_self_overlap_check_finds_what_every_sphere_pair_at_every_sample_finds(monkeypatch):
     """:func:`hbexu.scenarios.checks.self_penetration` looks at a segment pair only where their CGs come within
     reach: on tumbling random poses it must report the deepest overlap of all sphere pairs of unjoined segments
-    at all samples (brute force here), with its pair, time and the overlap of the pairs outside the table."""
+    at all samples (brute force here), with its pair, time and the overlap of the pairs outside the table (a
+    table of half the shipped rows here: the shipped one pairs every two unjoined segments)."""
     from types import SimpleNamespace
 
-    from hbexu.contact.self_contact import self_contact_segment_pairs
+    import hbexu.contact.self_contact as self_contact
     from hbexu.rotations import rotation_vector_to_matrix
     from hbexu.scenarios.checks import self_penetration
 
+    shipped = self_contact.self_contact_segment_pairs
+    monkeypatch.setattr(self_contact, "self_contact_segment_pairs", lambda subject: shipped(subject)[::2])
+    self_contact_segment_pairs = self_contact.self_contact_segment_pairs
     subject = make_subject()
     rng = np.random.default_rng(7)
     samples = 60
@@ -173,3 +177,16 @@ def test_the_self_overlap_check_finds_an_overlap_at_the_full_reach_of_two_segmen
     result = self_penetration(SimpleNamespace(model=SimpleNamespace(subject=subject)), poses)
     assert result["self_contact_penetration_max_m"] == pytest.approx(1e-3, abs=1e-9)
     assert result["self_contact_penetration_max_pair"].startswith(first) and second in result["self_contact_penetration_max_pair"]
+
+
+def test_every_two_segments_that_share_no_joint_can_touch():
+    """The self-contact table (sides expanded) pairs every two segments of the body that share no joint (and
+    some that do, such as the upper arm and the chest): in a whole event any part of the body may land on any
+    other."""
+    from hbexu.contact.self_contact import self_contact_segment_pairs
+
+    subject = make_subject()
+    joined = {frozenset((j.parent, j.child)) for j in subject.joints.values()}
+    names = list(subject.segments)
+    unjoined = {frozenset((a, b)) for k, a in enumerate(names) for b in names[k + 1:]} - joined
+    assert unjoined <= {frozenset(pair) for pair in self_contact_segment_pairs(subject)}

@@ -139,6 +139,17 @@ def test_no_contact_sphere_centre_enters_the_vehicle(name, request):
             assert not inside.any(), f"{segment} sphere centre inside the {name} at t = {poses['time_s'][inside][0]} s"
 
 
+@pytest.mark.parametrize("name", ["van", "car"])
+def test_no_segment_passes_through_another_on_the_ground(name, request):
+    """Tumbling on the road brings any limb against any part of the body (head onto a leg, neck onto the
+    shoulder, chest onto the hip): no two segments overlap without a self-contact pair pushing them apart, and
+    the deepest self-contact stays within its soft-tissue curve."""
+    m = request.getfixturevalue(name).metrics
+    assert m["self_overlap_without_contact_max_m"] == 0.0
+    assert 0.0 < m["self_contact_penetration_max_m"] <= m["self_contact_penetration_max_curve_end_m"]
+    assert m["self_contact_penetration_max_m"] < 0.07, m["self_contact_penetration_max_pair"]
+
+
 def test_the_command_line_runs_to_rest_and_the_report_shows_the_event(tmp_path, capsys):
     from hbexu.cli import main
     from hbexu.report.data import load_report_data

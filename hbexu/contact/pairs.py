@@ -71,6 +71,8 @@ def minimum_impact_speed_m_s(law: ContactLaw, mass_kg: float, reference_speed_m_
 MAX_ONSET_FRACTION = 0.8
 #: pool objects (see pool_size): every pair of a small pool gets one; larger pools a share of their pairs
 POOL_MINIMUM = 8
+#: a pair that closed faster than the margin allows for is switched on this many periods ahead at that speed
+FAST_PAIR_LEAD_PERIODS = 2.0
 #: a pair whose gap bound is at least this is apart: its force is zero and is not read (the bound is exact to
 #: rounding, 1e-15 m; Exudyn's pairs push only at a negative gap)
 TOUCHING_M = 1e-9
@@ -516,8 +518,10 @@ class PairContacts:
         """Switch pairs on and off by proximity (always when ``force``; the initial switching also switches
         on the pairs with an initial state, in contact).
 
-        The next switching comes after ``period_s``, or later while every pair that is off is so far away
-        that it cannot close its gap at ``closing_speed_m_s`` before then (at most 10 periods).
+        A pair is switched on inside the margin, or sooner when it closed so fast over the last period that
+        it would cross the margin within :data:`FAST_PAIR_LEAD_PERIODS` periods. The next switching comes after
+        ``period_s``, or later while every pair that is off is so far away that it cannot close its gap at
+        ``closing_speed_m_s`` (or the fastest closing seen, if faster) before then (at most 10 periods).
         """
         gaps = self._due_gaps_m(t, force)
         if gaps is None:
@@ -526,9 +530,15 @@ class PairContacts:
             self._closing = (self._gaps - gaps) / (t - self._gaps_time)
         self._gaps, self._gaps_time = gaps, t
         wanted = gaps < self.margin_m
+        fastest = self.closing_speed_m_s
+        if self._closing is not None:
+            # a pair closing faster than the margin allows for (a struck foot whipping past the other at twice
+            # the vehicle's speed) is switched on FAST_PAIR_LEAD_PERIODS ahead at the speed it closed at
+            wanted |= gaps < FAST_PAIR_LEAD_PERIODS * self.period_s * self._closing
+            fastest = max(fastest, float(self._closing.max(initial=0.0)))
         if force:
             wanted |= self._initial
-        quiet = float(np.min(gaps, where=~wanted, initial=np.inf)) / self.closing_speed_m_s
+        quiet = float(np.min(gaps, where=~wanted, initial=np.inf)) / fastest
         self._next_update = t + min(max(0.5 * quiet, self.period_s), 10 * self.period_s)
         if force or not np.array_equal(wanted, self._active):
             self._switch(wanted, gaps, force)
