@@ -71,12 +71,12 @@ def minimum_impact_speed_m_s(law: ContactLaw, mass_kg: float, reference_speed_m_
 MAX_ONSET_FRACTION = 0.8
 #: pool objects (see pool_size): every pair of a small pool gets one; larger pools a share of their pairs
 POOL_MINIMUM = 8
+POOL_SHARE = 0.25
 #: a pair that closed faster than the margin allows for is switched on this many periods ahead at that speed
 FAST_PAIR_LEAD_PERIODS = 2.0
 #: a pair whose gap bound is at least this is apart: its force is zero and is not read (the bound is exact to
 #: rounding, 1e-15 m; Exudyn's pairs push only at a negative gap)
 TOUCHING_M = 1e-9
-POOL_SHARE = 0.25
 
 
 def pool_size(pairs: int) -> int:
