@@ -106,9 +106,29 @@ def test_trajectory_classes_from_geometry_and_rest_position():
     assert heights["roadster"] < heights["family_car"] < heights["mpv"] < heights["suv"] < heights["flat_front_van"]
 
 
+def test_the_vehicle_phase_ends_after_the_vehicle_contact_and_before_the_ground_impact():
+    """The vehicle-impact criteria see the channels while the body touches the vehicle (and 5 ms more), never
+    the head's ground impact, and never a head spike in flight between the two."""
+    from hbexu.analysis import Channel
+    from hbexu.scenarios.to_rest import vehicle_phase
+
+    time_s = np.arange(0.0, 1.5, 1e-4)
+    contact = np.zeros((len(time_s), 3))
+    contact[(time_s > 0.0) & (time_s < 0.2), 0] = 800.0  # the body on the vehicle until 0.2 s
+    head = np.where(np.abs(time_s - 0.6) < 1e-3, 400.0, 50.0)  # a spike in flight at 0.6 s
+    channels = {"body_contact_force_global": Channel("body_contact_force_global", "N", time_s, contact),
+                "head": Channel("head", "g", time_s, head)}
+    assert vehicle_phase(channels, 1.0)["head"].time_s[-1] == pytest.approx(0.2049, abs=1e-9)
+    assert vehicle_phase(channels, 1.0)["head"].values.max() == 50.0
+    assert vehicle_phase(channels, 0.1)["head"].time_s[-1] == pytest.approx(0.095, abs=1e-9)  # ground first
+    assert vehicle_phase(channels, None)["head"].time_s[-1] == pytest.approx(0.2049, abs=1e-9)
+    channels["body_contact_force_global"] = Channel("body_contact_force_global", "N", time_s, 0.0 * contact)
+    assert len(vehicle_phase(channels, None)["head"].time_s) == len(time_s)  # never touched: the whole run
+
+
 def test_rest_needs_the_hold_time_below_the_speed_and_not_too_early():
     settings = RestSettings(speed_m_s=0.1, hold_s=0.1, min_after_contact_s=0.5, default_end_time_s=5.0,
-                            ground_force_N=10.0, window_before_s=0.005)
+                            ground_force_N=10.0, window_before_s=0.005, window_after_contact_s=0.005)
     watch = RestWatch(0.03, settings)
     assert not watch(0.2, 0.0)  # before the body can have been thrown
     times = np.arange(0.6, 0.8, 0.001)

@@ -16,6 +16,7 @@ import numpy as np
 
 from hbexu.analysis import Channel, hic15, peak
 from hbexu.data import data_text
+from hbexu.scenarios.time_zero import CONTACT_THRESHOLD_N
 from hbexu.vehicles.profile import VehicleGeometry
 
 EVENT_FILE = "event_to_rest.toml"
@@ -31,6 +32,7 @@ class RestSettings:
     default_end_time_s: float
     ground_force_N: float
     window_before_s: float
+    window_after_contact_s: float
 
 
 @lru_cache(maxsize=1)
@@ -39,7 +41,7 @@ def rest_settings() -> RestSettings:
     data = tomllib.loads(data_text(EVENT_FILE))
     rest, ground = data["rest"], data["ground_impact"]
     return RestSettings(rest["speed_m_s"], rest["hold_s"], rest["min_after_contact_s"], rest["default_end_time_s"],
-                        ground["force_N"], ground["window_before_s"])
+                        ground["force_N"], ground["window_before_s"], data["vehicle_phase"]["window_after_contact_s"])
 
 
 class RestWatch:
@@ -79,14 +81,27 @@ def ground_impact_time_s(channels: Mapping[str, Channel], settings: RestSettings
     return float(force.time_s[hits[0]]) if hits.size else None
 
 
+def vehicle_contact_end_s(channels: Mapping[str, Channel]) -> float | None:
+    """The last time the body's vehicle contact force is at least the time-zero threshold, s from T0 (None:
+    the body never touched the vehicle)."""
+    force = channels["body_contact_force_global"]
+    touching = np.flatnonzero(np.linalg.norm(force.values, axis=1) >= CONTACT_THRESHOLD_N)
+    return float(force.time_s[touching[-1]]) if touching.size else None
+
+
 def vehicle_phase(channels: Mapping[str, Channel], ground: float | None,
                   settings: RestSettings | None = None) -> dict[str, Channel]:
-    """The channels up to shortly before the head's ground impact at ``ground`` (s from T0; all of them
-    without one): what the vehicle-impact criteria are computed from."""
+    """The channels while the body touches the vehicle and shortly after (``window_after_contact_s``), but
+    not later than shortly before the head's ground impact at ``ground`` (s from T0, or None): what the
+    vehicle-impact criteria are computed from."""
     settings = settings or rest_settings()
-    if ground is None:
+    ends = [] if ground is None else [ground - settings.window_before_s]
+    contact_end = vehicle_contact_end_s(channels)
+    if contact_end is not None:
+        ends.append(contact_end + settings.window_after_contact_s)
+    if not ends:
         return dict(channels)
-    cut = {name: _window(channel, -math.inf, ground - settings.window_before_s) for name, channel in channels.items()}
+    cut = {name: _window(channel, -math.inf, min(ends)) for name, channel in channels.items()}
     return {name: channel for name, channel in cut.items() if channel is not None}
 
 
