@@ -13,8 +13,7 @@ from hbexu.kinematics import place_on_floor
 from hbexu.posture import POSTURE_NAMES, named_posture
 from hbexu.simulation import SolverSettings, exudyn_settings
 from hbexu.subject import make_subject
-
-GRAVITY_M_S2 = 9.80665
+from hbexu.units import STANDARD_GRAVITY_M_S2 as GRAVITY_M_S2
 
 
 @pytest.mark.parametrize("posture", POSTURE_NAMES)

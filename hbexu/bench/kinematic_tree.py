@@ -23,6 +23,7 @@ import numpy as np
 from hbexu.bodies.pose import SegmentPose
 from hbexu.config import check_count
 from hbexu.subject import Subject
+from hbexu.units import STANDARD_GRAVITY_M_S2
 
 #: joint-space damping of the tree's rotation axes, N m s/rad (the cost of a compiled joint law)
 TREE_JOINT_DAMPING = 2.0
@@ -50,7 +51,7 @@ def _cardan_xyz(rotation: np.ndarray) -> np.ndarray:
 
 
 def add_kinematic_tree(mbs: Any, subject: Subject, poses: Mapping[str, SegmentPose],
-                       gravity_m_s2: float = 9.80665) -> KinematicTree:
+                       gravity_m_s2: float = STANDARD_GRAVITY_M_S2) -> KinematicTree:
     """Add the body as one ``ObjectKinematicTree`` in the given segment poses, at rest.
 
     Link frames are segment-aligned with their origin at the segment's proximal joint centre (the pelvis: at
