@@ -11,7 +11,7 @@ from hbexu.bench.kinematic_tree import add_kinematic_tree, build_case, tree_cg_p
 from hbexu.cli import main
 from hbexu.kinematics import place_on_floor
 from hbexu.posture import POSTURE_NAMES, named_posture
-from hbexu.simulation import SolverSettings, exudyn_settings
+from hbexu.simulation import SolverSettings, run
 from hbexu.subject import make_subject
 from hbexu.units import STANDARD_GRAVITY_M_S2 as GRAVITY_M_S2
 
@@ -33,12 +33,7 @@ def test_the_tree_places_every_segment_cg_as_the_model_does_and_falls_freely(pos
     for name, pose in poses.items():
         np.testing.assert_allclose(start[name], pose.position_m, atol=1e-12, err_msg=name)
     # at rest in uniform gravity no joint loads arise: every CG falls g t^2 / 2 (velocity Verlet is exact here)
-    settings = SolverSettings(end_time_s=0.05, time_step_s=1e-4, solver="velocity_verlet")
-    exu.config.printToConsole = False
-    try:
-        mbs.SolveDynamic(exudyn_settings(settings), solverType=exu.DynamicSolverType.VelocityVerlet)
-    finally:
-        exu.config.printToConsole = True
+    run(mbs, SolverSettings(end_time_s=0.05, time_step_s=1e-4, solver="velocity_verlet"))
     drop = np.array([0.0, 0.0, -0.5 * GRAVITY_M_S2 * 0.05**2])
     for name, position in tree_cg_positions_m(mbs, tree).items():
         np.testing.assert_allclose(position, poses[name].position_m + drop, atol=1e-9, err_msg=name)
@@ -63,4 +58,4 @@ def test_the_benchmark_prints_both_formulations_per_pair_count(capsys):
     out = capsys.readouterr().out
     assert out.count("us a step") == 4 and "0 switched-on pairs" in out and "2 switched-on pairs" in out
     assert main(["bench", "kinematic-tree", "--pairs", "-1"]) == 2
-    assert "--pairs must be 0 or more, got [-1]" in capsys.readouterr().err
+    assert "argument --pairs: must be an integer >= 0, got -1" in capsys.readouterr().err

@@ -9,7 +9,7 @@ import numpy as np
 from hbexu.assembly.model import HumanModel
 from hbexu.bodies.pose import SegmentPose
 from hbexu.kinematics import body_height_range_m
-from hbexu.rotations import matrix_to_rotation_vector
+from hbexu.rotations import matrix_to_rotation_vector, rotation_vector_to_matrix
 
 CONFIGURATIONS = ("initial", "current")
 
@@ -109,6 +109,6 @@ def rigid_node_poses(coordinates: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
     q = np.asarray(coordinates, dtype=float)
     if q.shape[1] == 6:
-        return q[:, :3], Rotation.from_rotvec(q[:, 3:]).as_matrix()
+        return q[:, :3], rotation_vector_to_matrix(q[:, 3:])
     e = q[:, 3:] / np.linalg.norm(q[:, 3:], axis=1)[:, None]
     return q[:, :3], Rotation.from_quat(np.column_stack([e[:, 1:], e[:, 0]])).as_matrix()

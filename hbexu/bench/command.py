@@ -6,7 +6,7 @@ from __future__ import annotations
 import argparse
 from typing import Any, Callable, NamedTuple
 
-from hbexu.arguments import finite_float, positive_int
+from hbexu.arguments import finite_float, non_negative_int, positive_int
 
 
 class Benchmark(NamedTuple):
@@ -146,7 +146,7 @@ def _study(args: argparse.Namespace) -> int:
 
 
 def _tree_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--pairs", type=int, nargs="+", default=[0, 20], help="switched-on contact pairs on the "
+    parser.add_argument("--pairs", type=non_negative_int, nargs="+", default=[0, 20], help="switched-on contact pairs on the "
                         "segments, not touching (0 20; the validation impact has about 18 switched on)")
     parser.add_argument("--steps", type=positive_int, default=3000, help="time steps of 1e-4 s per run (3000)")
     parser.add_argument("--repeats", type=positive_int, default=3, help="timed runs per case (3)")
@@ -154,11 +154,8 @@ def _tree_arguments(parser: argparse.ArgumentParser) -> None:
 
 def _tree(args: argparse.Namespace) -> int:
     from hbexu.bench.kinematic_tree import step_cost_us
-    from hbexu.errors import HbexuInputError
     from hbexu.subject import make_subject
 
-    if any(pairs < 0 for pairs in args.pairs):
-        raise HbexuInputError(f"--pairs must be 0 or more, got {args.pairs}")
     subject = make_subject()
     _print(f"free fall of the standing body, velocity Verlet, {args.steps} steps of 1e-4 s; median of "
            f"{args.repeats} runs: hbexu's 15 bodies and 14 penalty joints (with the limit law) against one "

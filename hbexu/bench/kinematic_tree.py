@@ -14,7 +14,6 @@ damper instead), so it is not a model to run impacts with.
 from __future__ import annotations
 
 import statistics
-import time
 from dataclasses import dataclass
 from typing import Any, Mapping
 
@@ -174,7 +173,7 @@ def step_cost_us(subject: Subject, kind: str, pairs: int, steps: int = 3000, rep
     """Median wall time of a free-fall step (velocity Verlet, 1e-4 s), microseconds, over ``repeats`` runs."""
     import exudyn as exu
 
-    from hbexu.simulation import SolverSettings, exudyn_settings, release_system
+    from hbexu.simulation import SolverSettings, release_system, run
 
     check_count(repeats, "benchmark repeats")
     check_count(steps, "benchmark steps")
@@ -183,14 +182,7 @@ def step_cost_us(subject: Subject, kind: str, pairs: int, steps: int = 3000, rep
     for _ in range(repeats):
         mbs = exu.SystemContainer().AddSystem()
         build_case(mbs, subject, kind, pairs)
-        mbs.Assemble()
-        simulation = exudyn_settings(settings)
-        exu.config.printToConsole = False  # velocity Verlet's "under development" line
-        try:
-            started = time.perf_counter()
-            mbs.SolveDynamic(simulation, solverType=exu.DynamicSolverType.VelocityVerlet)
-            times.append(time.perf_counter() - started)
-        finally:
-            exu.config.printToConsole = True
+        mbs.Assemble()  # not timed: run times the solve only
+        times.append(run(mbs, settings).wall_time_s)
         release_system(mbs)
     return statistics.median(times) / steps * 1e6
