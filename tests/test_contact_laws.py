@@ -156,7 +156,7 @@ def test_pressed_into_the_plate_the_contact_force_follows_the_curve(mbs):
     position = mbs.AddSensor(SensorBody(bodyNumber=body, outputVariableType=exu.OutputVariableType.Position,
                                         storeInternal=True))
     forces = [mbs.AddSensor(SensorObject(objectNumber=int(i), outputVariableType=exu.OutputVariableType.Force,
-                                         storeInternal=True)) for i in pairs.groups["test"].objects]
+                                         storeInternal=True)) for i in pairs.objects]
     mbs.Assemble()
     pairs.update(0.0, force=True)
     run(mbs, SolverSettings(end_time_s=1.0, time_step_s=1e-4, sample_rate_hz=1000, solver="velocity_verlet"),
@@ -272,12 +272,12 @@ def test_a_groups_force_reads_only_touching_pairs_and_equals_every_objects_force
 
     def between(m, t):
         read = pairs.group_force_N("test", t)
-        every = np.sum([m.GetObjectOutput(int(i), exu.OutputVariableType.Force) for i in pairs.groups["test"].objects],
+        every = np.sum([m.GetObjectOutput(int(i), exu.OutputVariableType.Force) for i in pairs.objects],
                        axis=0)
         np.testing.assert_allclose(read, every, rtol=1e-12, atol=1e-9)
         state = [m.GetNodeOutput(pairs._slot_data[slot], exu.OutputVariableType.Coordinates)[0]
                  for slot in range(pairs.object_count)]
-        on = [m.GetObjectParameter(int(i), "activeConnector") for i in pairs.groups["test"].objects]
+        on = [m.GetObjectParameter(int(i), "activeConnector") for i in pairs.objects]
         seen["touching"] += any(gap < 0 and active for gap, active in zip(state, on))
         seen["apart"] += any(gap > 0 and active for gap, active in zip(state, on))
         pairs.update(t)
@@ -306,3 +306,58 @@ def test_a_pair_closing_faster_than_the_margin_allows_is_switched_on_before_it_t
     run(mbs, SolverSettings(end_time_s=0.009, time_step_s=1e-5, solver="velocity_verlet"),
         between=lambda m, t: pairs.update(t) or True, period_s=1e-3)
     assert pairs.switchings >= 1 and pairs.late_activation_m == 0.0
+
+
+def _two_placements(mbs, kind):
+    """Two placements of one kind: pair A starts switched on and moving apart, pair B closes later (at 0.02 s)
+    and is struck; returns the pair contacts and B's struck ball's body."""
+    law = contact_law([loading_curves()["head"]], 0.5, 0.0)
+    plate = _plate(mbs)
+    if kind == "triangle":
+        _, _, a = _ball(mbs, height_m=0.05 + 0.005, velocity=(0.0, 0.0, 2.0), x_m=0.0, segment="left_foot")
+        _, body, b = _ball(mbs, height_m=0.05 + 0.06, velocity=(0.0, 0.0, -3.0), x_m=0.5, segment="right_foot")
+        pairs = PairContacts(mbs, 0.02, 1e-3, 0.1)
+        pairs.add_sphere_surface(a, plate, law, "test")
+        pairs.add_sphere_surface(b, plate, law, "test")
+    else:  # the balls fall together, so only their relative speed matters
+        a1, a2 = (_ball(mbs, height_m=1.0, velocity=(v, 0.0, 0.0), x_m=x, segment=s)[2]
+                  for v, x, s in ((-1.0, 0.0, "left_foot"), (1.0, 0.105, "right_foot")))
+        _, _, b1 = _ball(mbs, height_m=1.0, velocity=(3.0, 0.0, 0.0), x_m=0.5, segment="left_hand")
+        _, body, b2 = _ball(mbs, height_m=1.0, velocity=(0.0, 0.0, 0.0), x_m=0.66, segment="right_hand")
+        pairs = PairContacts(mbs, 0.02, 1e-3, 0.1)
+        pairs.add_sphere_pair(a1, a2, law, "test")
+        pairs.add_sphere_pair(b1, b2, law, "test")
+    pairs.finish()
+    return pairs, body
+
+
+@pytest.mark.parametrize("kind", ["triangle", "sphere"])
+def test_a_pool_object_moved_to_other_segments_pushes_them_as_their_own_object_would(monkeypatch, kind):
+    """A pool of one object serves two placements: it is moved from pair A (apart by then) to pair B, whose
+    struck ball then moves exactly as with an object for each pair (Exudyn's coordinate lists are rebuilt
+    after the move: without that the force would still go to A's segments)."""
+    import exudyn as exu
+    from exudyn.itemInterface import SensorBody
+
+    import hbexu.contact.pairs
+
+    def struck_velocity(minimum, share):
+        monkeypatch.setattr(hbexu.contact.pairs, "POOL_MINIMUM", minimum)
+        monkeypatch.setattr(hbexu.contact.pairs, "POOL_SHARE", share)
+        mbs = exu.SystemContainer().AddSystem()
+        pairs, body = _two_placements(mbs, kind)
+        sensor = mbs.AddSensor(SensorBody(bodyNumber=body, outputVariableType=exu.OutputVariableType.Velocity,
+                                          storeInternal=True))
+        mbs.Assemble()
+        pairs.update(0.0, force=True)
+        run(mbs, SolverSettings(end_time_s=0.04, time_step_s=2.5e-5, solver="velocity_verlet"),
+            between=lambda m, t: pairs.update(t) or True, period_s=1e-3)
+        assert pairs.pool_shortfalls == 0 and pairs.late_activation_m == 0.0
+        return pairs.object_count, pairs.object_moves, mbs.GetSensorStoredData(sensor)
+
+    one_each = struck_velocity(10**6, 0.25)
+    pooled = struck_velocity(1, 0.0)
+    assert one_each[:2] == (2, 0) and pooled[:2] == (1, 1)
+    axis = 3 if kind == "triangle" else 1  # B's ball: falling onto the plate, or struck sideways
+    assert one_each[2][-1, axis] > 0.5  # it was struck
+    np.testing.assert_allclose(pooled[2], one_each[2], rtol=0, atol=1e-12)

@@ -246,8 +246,9 @@ def test_segments_do_not_pass_through_each_other(default_run):
 
 def test_pooled_pair_objects_give_the_run_of_one_object_per_pair(default_run, monkeypatch):
     """The pairs share pools of Exudyn objects (:mod:`hbexu.contact.pairs`), a pool object handed on only out
-    of contact: the run is the one with an object for every pair (within rounding), on less than half the
-    objects, and no pool ran short."""
+    of contact and moved between segments: the run is the one with an object for every pair (to rounding: a
+    moved object adds its force to its segments in another order, about 1e-12 of a channel's peak), on a
+    sixth of the objects, and no pool ran short."""
     import hbexu.contact.pairs
 
     config = default_run.config.replace(solver={"end_time_s": 0.1})  # through the primary impact and the head strike
@@ -255,12 +256,14 @@ def test_pooled_pair_objects_give_the_run_of_one_object_per_pair(default_run, mo
     monkeypatch.setattr(hbexu.contact.pairs, "POOL_MINIMUM", 10**6)
     one_each = simulate_pedestrian_van(config)
     assert one_each.metrics["contact_pair_objects"] == one_each.metrics["contact_pairs"]
-    assert pooled.metrics["contact_pair_objects"] < 0.5 * pooled.metrics["contact_pairs"]
+    assert pooled.metrics["contact_pair_objects"] < one_each.metrics["contact_pairs"] / 6
+    assert pooled.metrics["contact_pair_object_moves"] > 0 == one_each.metrics["contact_pair_object_moves"]
     assert pooled.metrics["contact_pool_shortfalls"] == 0 == default_run.metrics["contact_pool_shortfalls"]
     assert pooled.metrics["contact_switchings"] == one_each.metrics["contact_switchings"]
     for name in ("head_acceleration_global", "head_position_relative_to_vehicle", "body_contact_force_global",
                  "road_contact_force_global"):
-        np.testing.assert_allclose(pooled.channels[name].values, one_each.channels[name].values, rtol=1e-9, atol=1e-9)
+        values = one_each.channels[name].values
+        np.testing.assert_allclose(pooled.channels[name].values, values, rtol=0, atol=1e-9 * np.abs(values).max())
 
 
 def test_halving_the_time_step_changes_peak_and_time_by_less_than_2_percent(default_run):

@@ -9,15 +9,19 @@ check it).
 
 A switched-on pair is an Exudyn pair object (``ObjectContactSphereTriangle`` /
 ``ObjectContactSphereSphere``). Exudyn visits every object of a system at every step, switched on or not
-(about 9 ns each), so the pairs do not get an object each (1 800 for the pedestrian-van case, a quarter of
-its step time): the pairs of one segment with one surface body (or with one other segment) share a *pool*
-of objects, a few more than can be close at once (:func:`pool_size`). A pair switched on takes a free object
-of its pool: the object's own marker on the segment is moved to the sphere's centre and the pair's radius,
-triangle and law are set. An object is handed on only after its pair has moved away (out of contact), so the
-state its data node keeps (gap, sliding speed, impact speed) reads "not in contact" for the next pair as
-that pair's own would: the forces are the same as with an object per pair. A pool that runs short serves
-its nearest pairs first and counts the others (:attr:`PairContacts.pool_shortfalls`); a pair served late
-shows in the late activation.
+(9-16 ns each), so the pairs do not get an object each (3 800 for the pedestrian-van case): the pairs of
+each kind share one *pool* of objects, far fewer than the pairs (:func:`pool_size`; 20 runs to rest of five
+vehicles used at most 102 of 317 sphere-triangle and 89 of 206 sphere-sphere objects at once). A pool object sits
+on the segments of a *placement*: one segment and one surface body, or two segments. A pair switched on
+takes a free object of its placement, or else moves one from the placement with the most free objects (its
+markers to the pair's segments, its surface marker to the pair's surface; Exudyn's coordinate lists are
+rebuilt once after a switching that moved objects, about 0.5 ms). The object's own marker on the segment is
+then moved to the sphere's centre and the pair's radius, triangle and law are set. An object is handed on
+only after its pair has moved away (out of contact), so the state its data node keeps (gap, sliding speed,
+impact speed) reads "not in contact" for the next pair as that pair's own would: the forces are the same as
+with an object per pair. A surface the whole body may lie on (the road) counts an object for each of its
+pairs in the pool. A pool that runs short serves its nearest pairs first and counts the others
+(:attr:`PairContacts.pool_shortfalls`); a pair served late shows in the late activation.
 """
 
 from __future__ import annotations
@@ -69,9 +73,9 @@ def minimum_impact_speed_m_s(law: ContactLaw, mass_kg: float, reference_speed_m_
 #: a layer that starts deeper than this fraction of the sphere (or of both spheres) is left out: the
 #: sphere cannot represent such a penetration (counted in ``PairContacts.dropped_layers``)
 MAX_ONSET_FRACTION = 0.8
-#: pool objects (see pool_size): every pair of a small pool gets one; larger pools a share of their pairs
-POOL_MINIMUM = 8
-POOL_SHARE = 0.25
+#: pool objects of a kind (see pool_size): at least this many, and this share of the pairs more
+POOL_MINIMUM = 32
+POOL_SHARE = 0.1
 #: a pair that closed faster than the margin allows for is switched on this many periods ahead at that speed
 FAST_PAIR_LEAD_PERIODS = 2.0
 #: a pair whose gap bound is at least this is apart: its force is zero and is not read (the bound is exact to
@@ -80,8 +84,8 @@ TOUCHING_M = 1e-9
 
 
 def pool_size(pairs: int) -> int:
-    """Pair objects of a pool of ``pairs`` pairs: all of them up to :data:`POOL_MINIMUM`, then
-    :data:`POOL_SHARE` of the rest more (the pedestrian-van cases need at most 13 of 50 at once)."""
+    """Pair objects of a pool for ``pairs`` pairs (those of full placements not counted): all of them up to
+    :data:`POOL_MINIMUM`, then :data:`POOL_SHARE` of the rest more."""
     return min(pairs, POOL_MINIMUM + int(np.ceil(POOL_SHARE * max(pairs - POOL_MINIMUM, 0))))
 
 
@@ -143,38 +147,29 @@ class TriangleSurface:
 
 
 @dataclass(frozen=True)
-class PairGroup:
-    """Pair objects of one kind of contact, for reading their forces (e.g. head-vehicle)."""
-
-    name: str
-    objects: NDArray[np.int64]
-
-
-@dataclass(frozen=True)
 class _Pair:
     """One pairing as a pool object takes it on: the object's parameters (law, radius, triangle) and where
     the object's markers on the segments sit (one for sphere-triangle, two for sphere-sphere pairs)."""
 
     name: str
     group: str
-    pool: tuple[Any, ...]
+    placement: tuple[Any, ...]
     parameters: Mapping[str, Any]
     marker_positions_m: tuple[tuple[float, float, float], ...]
 
 
 @dataclass
-class _Pool:
-    """The pair objects shared by the pairs of one segment with one surface body (or one other segment)."""
+class _Placement:
+    """Where a pool object sits to serve some pairs: on one segment and one surface body (sphere-triangle)
+    or on two segments (sphere-sphere)."""
 
-    label: str
-    group: str
     kind: str
     bodies: tuple[Any, ...]
     surface_marker: Any
-    #: an object for every pair (pairs that are near all at once: a body lying on the road)
+    #: the pool counts an object for every pair here (pairs that are near all at once: a body lying on the road)
     full: bool = False
     pairs: list[int] = field(default_factory=list)
-    slots: list[int] = field(default_factory=list)
+    #: the free pool objects placed here
     free: list[int] = field(default_factory=list)
 
 
@@ -220,7 +215,7 @@ class PairContacts:
         self._spheres: list[Sphere] = []
         self._sphere_ids: dict[int, int] = {}
         self._surfaces: list[TriangleSurface] = []
-        self._pools: dict[tuple[Any, ...], _Pool] = {}
+        self._placements: dict[tuple[Any, ...], _Placement] = {}
         # sphere-triangle pairs (sphere, surface, triangle, layer radius) and sphere-sphere pairs (sphere a,
         # sphere b, centre distance at which they touch), with their _Pair and design frequency
         self._st: list[tuple[int, int, int, float]] = []
@@ -242,6 +237,9 @@ class PairContacts:
         #: how many times a pair due to be switched on found its pool's objects all taken (it is served at a
         #: later switching; a late start shows in late_activation_m)
         self.pool_shortfalls = 0
+        #: how many times a free pool object was moved to another placement
+        self.object_moves = 0
+        self._moved = False
 
     # building -------------------------------------------------------------------------------------------
     def _sphere_id(self, sphere: Sphere) -> int:
@@ -261,12 +259,12 @@ class PairContacts:
     def _body(self, sphere: Sphere) -> int:
         return int(self._mbs.GetMarker(sphere.marker)["bodyNumber"])
 
-    def _pool(self, label: str, group: str, kind: str, bodies: tuple[int, ...], surface_marker: Any = None,
-              part: str = "", full: bool = False) -> tuple[Any, ...]:
-        key = (kind, *bodies, None if surface_marker is None else int(surface_marker), group, part)
-        if key not in self._pools:
-            self._pools[key] = _Pool(f"{label}_{group}_pool{len(self._pools)}{part}", group, kind, bodies,
-                                     surface_marker, full)
+    def _placement(self, kind: str, bodies: tuple[int, ...], surface_marker: Any = None, full: bool = False
+                   ) -> tuple[Any, ...]:
+        key = (kind, *bodies, None if surface_marker is None else int(surface_marker))
+        if key not in self._placements:
+            self._placements[key] = _Placement(kind, bodies, surface_marker)
+        self._placements[key].full |= full
         return key
 
     def _law_parameters(self, law: ContactLaw, layer: Any, slowest: float) -> dict[str, Any]:
@@ -283,15 +281,12 @@ class PairContacts:
 
         sphere_id, surface_id = self._sphere_id(sphere), self._surface_id(surface)
         body = self._body(sphere)
-        pool = self._pool(sphere.segment, group, "triangle", (body,), surface.marker, full=full_pool)
+        placement = self._placement("triangle", (body,), surface.marker, full=full_pool)
         slowest = minimum_impact_speed_m_s(law, sphere.mass_kg, self.reference_speed_m_s)
         centre = tuple(float(c) for c in sphere.centre_local_m)
         frequency = design_frequency_rad_s(law, sphere.mass_kg)  # the same for every triangle
-        layers, stop_pool = law.layers, None
+        layers = law.layers
         if bottoming is not None:
-            # the stop layer's pairs have objects of their own: they are near whenever the sphere presses on the
-            # surface, and would otherwise take the objects its law's layers need
-            stop_pool = self._pool(sphere.segment, group, "triangle", (body,), surface.marker, "_stop")
             layers = (*layers, Layer(bottoming[0] * sphere.radius_m, bottoming[1], 1.0))
         for triangle_index, (points, edges) in enumerate(zip(surface.triangles_m, surface.include_edges)):
             for layer_index, layer in enumerate(layers):
@@ -304,14 +299,14 @@ class PairContacts:
                               "includeEdges": 7 if stop else int(edges), **self._law_parameters(law, layer, slowest)}
                 name = f"{sphere.segment}_s{sphere_id}_{surface.name}_t{triangle_index}_l{layer_index}"
                 self._st.append((sphere_id, surface_id, triangle_index, radius))
-                self._st_pairs.append(_Pair(name, group, stop_pool if stop else pool, parameters, (centre,)))
+                self._st_pairs.append(_Pair(name, group, placement, parameters, (centre,)))
                 self._frequency.append(float(np.sqrt(layer.stiffness / sphere.mass_kg)) if stop else frequency)
 
     def add_sphere_pair(self, a: Sphere, b: Sphere, law: ContactLaw, group: str) -> None:
         """Pairs of two spheres of different segments (one per layer)."""
         ia, ib = self._sphere_id(a), self._sphere_id(b)
         bodies = (self._body(a), self._body(b))
-        pool = self._pool(f"{a.segment}_{b.segment}", group, "sphere", bodies)
+        placement = self._placement("sphere", bodies)
         reduced_mass = a.mass_kg * b.mass_kg / (a.mass_kg + b.mass_kg)
         slowest = minimum_impact_speed_m_s(law, reduced_mass, self.reference_speed_m_s)
         centres = tuple(tuple(float(c) for c in s.centre_local_m) for s in (a, b))
@@ -325,7 +320,7 @@ class PairContacts:
             radii = [r * (1.0 - layer.onset_m / total) for r in (a.radius_m, b.radius_m)]
             name = f"{a.segment}_s{ia}_{b.segment}_s{ib}_l{layer_index}"
             self._ss.append((ia, ib, float(sum(radii))))
-            self._ss_pairs.append(_Pair(name, group, pool, {"spheresRadii": radii,
+            self._ss_pairs.append(_Pair(name, group, placement, {"spheresRadii": radii,
                                                             **self._law_parameters(law, layer, slowest)}, centres))
             self._ss_frequency.append(frequency)
 
@@ -345,12 +340,8 @@ class PairContacts:
         self._sphere_rows = np.array([self._nodes.index(s.node) for s in self._spheres], dtype=np.int64)
         self._finish_triangles()
         self._add_pool_objects()
-        names = list(dict.fromkeys(pool.group for pool in self._pools.values()))
+        names = list(dict.fromkeys(pair.group for pair in self._pairs))
         self._group_of = np.array([names.index(pair.group) for pair in self._pairs], dtype=np.int64)
-        #: the pool objects of each group (the pairs of a group switched on are some of them)
-        self.groups = {name: PairGroup(name, np.array([self._slot_object[slot] for pool in self._pools.values()
-                                                       if pool.group == name for slot in pool.slots], dtype=np.int64))
-                       for name in names}
         #: the switched-on pairs of each group
         self._group_active: dict[str, NDArray[np.int64]] = {name: np.zeros(0, dtype=np.int64) for name in names}
 
@@ -384,51 +375,65 @@ class PairContacts:
         self._st_flat = flat
 
     def _add_pool_objects(self) -> None:
-        """The Exudyn objects of every pool, switched off; the pairs with an initial state each get theirs
-        at once (its data node starts from that state)."""
+        """Each kind's pool of Exudyn objects, switched off: an object for each pair with an initial state (its
+        data node starts from that state), free ones for every other pair of the full placements, the rest of
+        the pool spread over the other placements in turn (no placement gets more than its pairs)."""
         for index, pair in enumerate(self._pairs):
-            self._pools[pair.pool].pairs.append(index)
+            self._placements[pair.placement].pairs.append(index)
         self._pair_slot = np.full(len(self._pairs), -1, dtype=np.int64)
-        objects, markers, self._slot_data = [], [], []
-        for pool in self._pools.values():
-            starting = [i for i in pool.pairs if self._initial[i]]
-            size = len(pool.pairs) if pool.full else pool_size(len(pool.pairs))
-            for slot in range(max(size, len(starting))):
-                # a free object starts with its pool's first pair's parameters (unused until assigned)
-                pair = starting[slot] if slot < len(starting) else pool.pairs[0]
-                state = self._initial_data[self._pairs[pair].name] if slot < len(starting) else None
-                item, item_markers, node = self._add_pool_object(pool, f"{pool.label}_{slot}", self._pairs[pair], state)
-                pool.slots.append(len(objects))
-                if state is None:
-                    pool.free.append(len(objects))
-                else:
-                    self._pair_slot[pair] = len(objects)
-                objects.append(item)
-                markers.append(item_markers)
-                self._slot_data.append(node)
+        objects: list[int] = []
+        self._slot_markers: list[tuple[Any, ...]] = []
+        self._slot_data: list[Any] = []
+        self._slot_placement: list[_Placement] = []
+        self._kind_placements = {kind: [p for p in self._placements.values() if p.kind == kind]
+                                 for kind in ("triangle", "sphere")}
+        for places in self._kind_placements.values():
+            placed = {id(place): 0 for place in places}
+            for place in places:
+                for pair in place.pairs:
+                    if self._initial[pair]:
+                        self._pair_slot[pair] = self._add_pool_object(objects, place, self._pairs[pair],
+                                                                      self._initial_data[self._pairs[pair].name])
+                        placed[id(place)] += 1
+            spare = pool_size(sum(len(place.pairs) for place in places if not place.full)) - \
+                sum(placed[id(place)] for place in places if not place.full)
+            for place in places:
+                for _ in range(len(place.pairs) - placed[id(place)] if place.full else 0):
+                    place.free.append(self._add_pool_object(objects, place, self._pairs[place.pairs[0]], None))
+            while spare > 0:
+                for place in places:
+                    if spare > 0 and not place.full and placed[id(place)] < len(place.pairs):
+                        place.free.append(self._add_pool_object(objects, place, self._pairs[place.pairs[0]], None))
+                        placed[id(place)] += 1
+                        spare -= 1
         self._slot_object = np.array(objects, dtype=np.int64)
-        self._slot_markers = markers
 
-    def _add_pool_object(self, pool: _Pool, label: str, pair: _Pair, state: Sequence[float] | None
-                         ) -> tuple[int, tuple[Any, ...], Any]:
-        """One pool object with its own markers on the segments and its data node (``state``, or a positive
-        gap: not in contact); returns (object, markers, data node)."""
+    def _add_pool_object(self, objects: list[int], place: _Placement, pair: _Pair, state: Sequence[float] | None
+                         ) -> int:
+        """One pool object on a placement with its own markers on the segments (at ``pair``'s sphere centres) and
+        its data node (``state``, or a positive gap: not in contact), appended to ``objects``; returns its slot."""
         from exudyn.itemInterface import (MarkerBodyRigid, NodeGenericData, ObjectContactSphereSphere,
                                           ObjectContactSphereTriangle)
 
-        markers = [self._mbs.AddMarker(MarkerBodyRigid(name=f"{label}_marker{i}", bodyNumber=body,
-                                                       localPosition=list(position)))
-                   for i, (body, position) in enumerate(zip(pool.bodies, pair.marker_positions_m))]
+        slot = len(objects)
+        label = f"{place.kind}_pair_object{slot}"
+        markers = tuple(self._mbs.AddMarker(MarkerBodyRigid(name=f"{label}_marker{i}", bodyNumber=body,
+                                                            localPosition=list(position)))
+                        for i, (body, position) in enumerate(zip(place.bodies, pair.marker_positions_m)))
         node = self._mbs.AddNode(NodeGenericData(name=f"{label}_data", numberOfDataCoordinates=4,
                                                  initialCoordinates=[float(v) for v in state or (1.0, 0.0, 0.0, 0.0)]))
-        if pool.kind == "triangle":
-            item, marker_numbers = ObjectContactSphereTriangle, markers + [pool.surface_marker]
-        else:
-            item, marker_numbers = ObjectContactSphereSphere, markers
-        index = self._mbs.AddObject(item(name=f"{label}_contact", markerNumbers=marker_numbers, nodeNumber=node,
-                                         frictionProportionalZone=self._regularisation, impactModel=2,
-                                         activeConnector=False, **pair.parameters))
-        return int(index), tuple(markers), node
+        item = ObjectContactSphereTriangle if place.kind == "triangle" else ObjectContactSphereSphere
+        objects.append(int(self._mbs.AddObject(item(name=label, markerNumbers=self._object_markers(markers, place),
+                                                    nodeNumber=node, frictionProportionalZone=self._regularisation,
+                                                    impactModel=2, activeConnector=False, **pair.parameters))))
+        self._slot_markers.append(markers)
+        self._slot_data.append(node)
+        self._slot_placement.append(place)
+        return slot
+
+    @staticmethod
+    def _object_markers(markers: tuple[Any, ...], place: _Placement) -> list[Any]:
+        return [*markers, place.surface_marker] if place.kind == "triangle" else list(markers)
 
     @property
     def count(self) -> int:
@@ -439,6 +444,11 @@ class PairContacts:
     def object_count(self) -> int:
         """Number of Exudyn pair objects (the pools')."""
         return len(self._slot_object)
+
+    @property
+    def objects(self) -> NDArray[np.int64]:
+        """The Exudyn pair objects (the pools'), switched on or off."""
+        return self._slot_object.copy()
 
     @property
     def active_count(self) -> int:
@@ -567,6 +577,10 @@ class PairContacts:
         late = served[gaps[served] < 0.0]
         if len(late) and not force:
             self.late_activation_m = max(self.late_activation_m, self._deepest_m(late))
+        if self._moved and self._mbs.systemIsConsistent:
+            # a moved object's forces go to its new segments only once Exudyn's coordinate lists know them
+            self._mbs.AssembleLTGLists()
+        self._moved = False
         self.switchings += len(off) + len(served)
         if len(off) or len(served) or force:
             active = np.flatnonzero(self._active)
@@ -577,14 +591,32 @@ class PairContacts:
         """Switch a pair on, on its own object or a free one of its pool (False: the pool has none free)."""
         slot = int(self._pair_slot[pair])
         if slot < 0:
-            free = self._pools[self._pairs[pair].pool].free
-            if not free:
+            slot = self._free_object(self._placements[self._pairs[pair].placement])
+            if slot < 0:
                 return False
-            slot = free.pop()
             self._assign(slot, pair)
         self._mbs.SetObjectParameter(int(self._slot_object[slot]), "activeConnector", True)
         self._active[pair] = True
         return True
+
+    def _free_object(self, place: _Placement) -> int:
+        """A free pool object on ``place``: one placed there, or else one moved there from the placement of the
+        same kind with the most free objects (-1: the pool has none free)."""
+        if place.free:
+            return place.free.pop()
+        donor = max(self._kind_placements[place.kind], key=lambda other: len(other.free))
+        if not donor.free:
+            return -1
+        slot = donor.free.pop()
+        for marker, body in zip(self._slot_markers[slot], place.bodies):
+            self._mbs.SetMarkerParameter(marker, "bodyNumber", body)
+        if place.kind == "triangle":
+            self._mbs.SetObjectParameter(int(self._slot_object[slot]), "markerNumbers",
+                                         self._object_markers(self._slot_markers[slot], place))
+        self._slot_placement[slot] = place
+        self.object_moves += 1
+        self._moved = True
+        return slot
 
     def _assign(self, slot: int, pair: int) -> None:
         """Give a free pool object to a pair: its markers to the sphere centres, the pair's parameters."""
@@ -600,7 +632,7 @@ class PairContacts:
         """Switch a pair off and free its object (it is out of contact: its gap is above the margin)."""
         slot = int(self._pair_slot[pair])
         self._mbs.SetObjectParameter(int(self._slot_object[slot]), "activeConnector", False)
-        self._pools[self._pairs[pair].pool].free.append(slot)
+        self._slot_placement[slot].free.append(slot)
         self._pair_slot[pair] = -1
         self._active[pair] = False
 

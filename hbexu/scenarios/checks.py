@@ -170,6 +170,7 @@ def physical_checks(system: Any, channels: Mapping[str, Channel], poses: Mapping
         "settling_time_s": settled.settling_time_s, "hold_release_time_s": system.release_time_s - time_zero_s,
         "contact_pairs": recorder.pairs.count, "contact_pair_objects": recorder.pairs.object_count,
         "contact_switchings": recorder.pairs.switchings, "contact_pool_shortfalls": recorder.pairs.pool_shortfalls,
+        "contact_pair_object_moves": recorder.pairs.object_moves,
         "contact_late_activation_m": recorder.pairs.late_activation_m,
     }
     reasons = []
