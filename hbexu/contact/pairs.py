@@ -331,6 +331,9 @@ class PairContacts:
         self._st_sphere, self._st_surface = st[:, 0].astype(np.int64), st[:, 1].astype(np.int64)
         self._st_triangle, self._st_radius = st[:, 2].astype(np.int64), st[:, 3]
         self._ss_a, self._ss_b, self._ss_touch = ss[:, 0].astype(np.int64), ss[:, 1].astype(np.int64), ss[:, 2]
+        # the layers of two spheres share their centre distance: measured once per two spheres
+        spheres, row = np.unique(ss[:, :2].astype(np.int64), axis=0, return_inverse=True)
+        self._ss_spheres, self._ss_row = spheres.T.copy(), row.reshape(-1)
         self._pairs = self._st_pairs + self._ss_pairs
         self._design_frequency = np.array(self._frequency + self._ss_frequency, dtype=float)
         self._active = np.zeros(len(self._pairs), dtype=bool)
@@ -520,8 +523,8 @@ class PairContacts:
             np.maximum(outside, 0.0, out=outside)
             tables.append(np.sqrt(plane * plane + outside * outside).ravel())
         st = np.concatenate(tables)[self._st_flat] - self._st_radius if tables else np.zeros(0)
-        difference = np.take(centres, self._ss_a, axis=0) - np.take(centres, self._ss_b, axis=0)
-        ss = np.sqrt(np.einsum("ij,ij->i", difference, difference)) - self._ss_touch
+        difference = np.take(centres, self._ss_spheres[0], axis=0) - np.take(centres, self._ss_spheres[1], axis=0)
+        ss = np.take(np.sqrt(np.einsum("ij,ij->i", difference, difference)), self._ss_row) - self._ss_touch
         return np.concatenate([st, ss])
 
     def update(self, t: float, force: bool = False) -> None:
