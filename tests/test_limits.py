@@ -205,3 +205,55 @@ def test_every_stop_of_the_assembled_model_pushes_back(subject, axis, side, grou
         index = "xyz".index(axis)
         before = posture.angle(name)[index]
         assert abs(after[name][index]) < abs(before), (name, before, after[name][index])
+
+
+@pytest.mark.parametrize("stature_m, mass_kg", [(1.79, 77.0), (1.5, 50.0), (1.0, 30.0), (2.3, 30.0), (1.0, 250.0),
+                                                (2.3, 250.0)])
+def test_no_segment_gets_more_stop_damping_than_an_explicit_step_carries(stature_m, mass_kg):
+    """With every stop of its joints on, a segment's damping (joint plus stop damping, the largest axis of each
+    joint) times the reference step, over its least moment of inertia, is at most DAMPING_STEP_PRODUCT; the
+    1.79 m / 77 kg subject keeps the table's values (its abdomen is at 0.89 of the bound)."""
+    from hbexu.joints.specs import gebod_joints
+    from hbexu.stability import DAMPING_STEP_PRODUCT, REFERENCE_STEP_S
+    from hbexu.subject import make_subject
+
+    subject = make_subject(stature_m, mass_kg)
+    for name, segment in subject.segments.items():
+        damping = sum(max(limit.joint_damping_Nms_per_rad + limit.stop_damping_Nms_per_rad for limit in joint.limits)
+                      for joint in subject.joints.values() if name in (joint.parent, joint.child) and joint.limits)
+        product = damping * REFERENCE_STEP_S / np.linalg.eigvalsh(segment.inertia_kg_m2).min()
+        assert product <= DAMPING_STEP_PRODUCT * (1 + 1e-12), name
+    if (stature_m, mass_kg) == (1.79, 77.0):
+        assert all(joint.limits == table.limits for joint, table in zip(subject.joints.values(), gebod_joints().values()))
+
+
+def test_a_small_subjects_spine_released_past_both_stops_comes_back_without_spinning_up():
+    """The 1.50 m / 50 kg subject, weightless, released with the lumbar and the waist joint 22-24 deg about every
+    axis (past every stop of both): the stops push the spine back and damp it. With the table's stop damping
+    the light abdomen between the two stops was damped faster than the step allows and spun up to 300 rad/s
+    (a family car at 40 km/h threw such a subject and the run stopped with the lumbar joint 5.3 mm open)."""
+    import exudyn as exu
+
+    from hbexu.assembly.state import NodeStates
+    from hbexu.posture import Posture
+    from hbexu.subject import make_subject
+
+    subject = make_subject(1.5, 50.0)
+    angle = np.radians([-22.0, -24.0, -24.0])
+    mbs = exu.SystemContainer().AddSystem()
+    model = build_model(mbs, subject, Posture("spine past its stops", {"lumbar": angle, "waist": angle}),
+                        gravity=False, formulation="penalty")
+    mbs.Assemble()
+    states = NodeStates(mbs, list(model.nodes.values()))
+    abdomen = list(model.nodes).index("abdomen")
+    spin = []
+
+    def between(m, t):
+        states.read()
+        spin.append(float(np.linalg.norm(states.angular_velocities_local_rad_s[abdomen])))
+        return True
+
+    run(mbs, SolverSettings(end_time_s=0.2, time_step_s=1e-4, solver="velocity_verlet"), between=between,
+        period_s=1e-3)
+    assert max(spin) < 10.0  # 2 rad/s now; 309 rad/s with the table's stop damping
+    assert spin[-1] < 0.5 * max(spin)

@@ -35,6 +35,7 @@ from numpy.typing import NDArray
 from hbexu.assembly.state import NodeStates
 from hbexu.contact.laws import ContactLaw, Layer
 from hbexu.errors import HbexuInputError
+from hbexu.stability import DAMPING_STEP_PRODUCT, REFERENCE_STEP_S
 
 #: The restitution model's damping coefficient is |f(e)| F / v_impact (F the elastic force, f(e) the model's
 #: factor, v_impact the speed the pair was struck at, Exudyn's impact model 2). Exudyn damps impacts slower
@@ -45,11 +46,9 @@ from hbexu.errors import HbexuInputError
 #: one triangle onto the next, or a deeper layer starting, does not restart the impact; the stated
 #: restitution holds for impacts at the reference speed, and slower ones rebound more. An explicit step h
 #: stays stable while c h / m < 2 for the segment mass m: the minimum speed is also at least what keeps
-#: c h / m <= DAMPING_STEP_PRODUCT at the largest force of the pair's curve and the reference step (not the
-#: step actually used: halving the step must not change the model).
+#: c h / m <= DAMPING_STEP_PRODUCT at the largest force of the pair's curve and the reference step
+#: (:mod:`hbexu.stability`).
 MINIMUM_IMPACT_SPEED_M_S = 0.5
-REFERENCE_STEP_S = 1.0e-4
-DAMPING_STEP_PRODUCT = 1.0
 
 
 def restitution_factor(restitution: float) -> float:
