@@ -86,6 +86,14 @@ def _plate(mbs):
     return TriangleSurface("plate", mbs.AddMarker(MarkerBodyRigid(bodyNumber=ground)), None, PLATE, np.array([7]))
 
 
+def _solve(mbs, pairs, end_time_s, step_s, **settings):
+    """Assemble and run with velocity Verlet, the pairs switched every 1 ms (the first switching forced)."""
+    mbs.Assemble()
+    pairs.update(0.0, force=True)
+    run(mbs, SolverSettings(end_time_s=end_time_s, time_step_s=step_s, solver="velocity_verlet", **settings),
+        between=lambda m, t: pairs.update(t) or True, period_s=1e-3)
+
+
 def _drop(mbs, law, speed_m_s, end_time_s=0.05, step_s=2.5e-5):
     import exudyn as exu
     from exudyn.itemInterface import SensorBody
@@ -96,10 +104,7 @@ def _drop(mbs, law, speed_m_s, end_time_s=0.05, step_s=2.5e-5):
     pairs.finish()
     velocity = mbs.AddSensor(SensorBody(bodyNumber=body, outputVariableType=exu.OutputVariableType.Velocity,
                                         storeInternal=True))
-    mbs.Assemble()
-    pairs.update(0.0, force=True)
-    run(mbs, SolverSettings(end_time_s=end_time_s, time_step_s=step_s, solver="velocity_verlet"),
-        between=lambda m, t: pairs.update(t) or True, period_s=1e-3)
+    _solve(mbs, pairs, end_time_s, step_s)
     return mbs.GetSensorStoredData(velocity)[:, 3].max()  # upward, just after the rebound (before gravity slows it)
 
 
@@ -157,10 +162,7 @@ def test_pressed_into_the_plate_the_contact_force_follows_the_curve(mbs):
                                         storeInternal=True))
     forces = [mbs.AddSensor(SensorObject(objectNumber=int(i), outputVariableType=exu.OutputVariableType.Force,
                                          storeInternal=True)) for i in pairs.objects]
-    mbs.Assemble()
-    pairs.update(0.0, force=True)
-    run(mbs, SolverSettings(end_time_s=1.0, time_step_s=1e-4, sample_rate_hz=1000, solver="velocity_verlet"),
-        between=lambda m, t: pairs.update(t) or True, period_s=1e-3)
+    _solve(mbs, pairs, 1.0, 1e-4, sample_rate_hz=1000)
     penetration = 0.08 - mbs.GetSensorStoredData(position)[1:, 3]
     force = sum(mbs.GetSensorStoredData(s)[1:, 3] for s in forces)
     loaded = force > 500.0
@@ -188,10 +190,7 @@ def test_a_sliding_sphere_decelerates_at_mu_g_until_it_rolls(mbs):
     pairs.finish()
     velocity = mbs.AddSensor(SensorBody(bodyNumber=body, outputVariableType=exu.OutputVariableType.Velocity,
                                         storeInternal=True))
-    mbs.Assemble()
-    pairs.update(0.0, force=True)
-    run(mbs, SolverSettings(end_time_s=0.3, time_step_s=1e-4, solver="velocity_verlet"),
-        between=lambda m, t: pairs.update(t) or True, period_s=1e-3)
+    _solve(mbs, pairs, 0.3, 1e-4)
     data = mbs.GetSensorStoredData(velocity)
     time_s, vx = data[:, 0], data[:, 1]
     rolling_from = 2 * v0 / (7 * mu * 9.81)
@@ -241,10 +240,7 @@ def test_a_falling_arm_stops_on_the_thorax_as_its_curves_say(mbs):
     pairs.finish()
     position = mbs.AddSensor(SensorBody(bodyNumber=body, outputVariableType=exu.OutputVariableType.Position,
                                         storeInternal=True))
-    mbs.Assemble()
-    pairs.update(0.0, force=True)
-    run(mbs, SolverSettings(end_time_s=1.0, time_step_s=2.5e-5, solver="velocity_verlet"),
-        between=lambda m, t: pairs.update(t) or True, period_s=1e-3)
+    _solve(mbs, pairs, 1.0, 2.5e-5)
     overlap = r_arm + r_thorax - mbs.GetSensorStoredData(position)[:, 3]
     curve = law.curve
     penetration, force = np.r_[0.0, curve.penetration_m], np.r_[0.0, curve.force_N]
@@ -301,10 +297,7 @@ def test_a_pair_closing_faster_than_the_margin_allows_is_switched_on_before_it_t
     pairs.add_sphere_pair(a, b, law, "test")
     pairs.add_sphere_surface(resting, _plate(mbs), law, "plate")
     pairs.finish()
-    mbs.Assemble()
-    pairs.update(0.0, force=True)
-    run(mbs, SolverSettings(end_time_s=0.009, time_step_s=1e-5, solver="velocity_verlet"),
-        between=lambda m, t: pairs.update(t) or True, period_s=1e-3)
+    _solve(mbs, pairs, 0.009, 1e-5)
     assert pairs.switchings >= 1 and pairs.late_activation_m == 0.0
 
 
@@ -348,10 +341,7 @@ def test_a_pool_object_moved_to_other_segments_pushes_them_as_their_own_object_w
         pairs, body = _two_placements(mbs, kind)
         sensor = mbs.AddSensor(SensorBody(bodyNumber=body, outputVariableType=exu.OutputVariableType.Velocity,
                                           storeInternal=True))
-        mbs.Assemble()
-        pairs.update(0.0, force=True)
-        run(mbs, SolverSettings(end_time_s=0.04, time_step_s=2.5e-5, solver="velocity_verlet"),
-            between=lambda m, t: pairs.update(t) or True, period_s=1e-3)
+        _solve(mbs, pairs, 0.04, 2.5e-5)
         assert pairs.pool_shortfalls == 0 and pairs.late_activation_m == 0.0
         return pairs.object_count, pairs.object_moves, mbs.GetSensorStoredData(sensor)
 
