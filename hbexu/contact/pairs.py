@@ -7,20 +7,20 @@ covers the largest closing speed over that period (a pair switched on already pe
 without its impact speed; :attr:`PairContacts.late_activation_m` records the deepest such start, and runs
 check it).
 
-A switched-on pair is an Exudyn pair object (``ObjectContactSphereTriangle`` /
-``ObjectContactSphereSphere``). Exudyn visits every object of a system at every step, switched on or not
-(9-16 ns each), so the pairs do not get an object each (3 800 for the pedestrian-van case): the pairs of
-each kind share one *pool* of objects, far fewer than the pairs (:func:`pool_size`; 20 runs to rest of five
-vehicles used at most 102 of 317 sphere-triangle and 89 of 206 sphere-sphere objects at once). A pool object sits
-on the segments of a *placement*: one segment and one surface body, or two segments. A pair switched on
-takes a free object of its placement, or else moves one from the placement with the most free objects (its
-markers to the pair's segments, its surface marker to the pair's surface; Exudyn's coordinate lists are
-rebuilt once after a switching that moved objects, about 0.5 ms). The object's own marker on the segment is
-then moved to the sphere's centre and the pair's radius, triangle and law are set. An object is handed on
-only after its pair has moved away (out of contact), so the state its data node keeps (gap, sliding speed,
-impact speed) reads "not in contact" for the next pair as that pair's own would: the forces are the same as
-with an object per pair. A surface the whole body may lie on (the road) counts an object for each of its
-pairs in the pool. A pool that runs short serves its nearest pairs first and counts the others
+A switched-on pair is an Exudyn pair object (``ObjectContactSphereTriangle`` / ``ObjectContactSphereSphere``).
+Exudyn visits every object of a system at every step, switched on or not (9-16 ns each), so the pairs do not
+get an object each (3 800 for the pedestrian-van case): the pairs of each kind share one *pool* of objects,
+far fewer than the pairs (:func:`pool_size`; 20 runs to rest of five vehicles used at most 102 of 317
+sphere-triangle and 89 of 206 sphere-sphere objects at once). A pool object sits on the segments of a
+*placement*: one segment and one surface body, or two segments. A pair switched on takes a free object of its
+placement, or else moves one from the placement with the most free objects (its markers to the pair's
+segments, its surface marker to the pair's surface; Exudyn's coordinate lists are rebuilt once after a
+switching that moved objects, about 0.5 ms). The object's own marker on the segment is then moved to the
+sphere's centre and the pair's radius, triangle and law are set. An object is handed on only after its pair
+has moved away (out of contact), so the state its data node keeps (gap, sliding speed, impact speed) reads
+"not in contact" for the next pair as that pair's own would: the forces are the same as with an object per
+pair. A surface the whole body may lie on (the road) counts an object for each of its pairs in the pool. A
+pool that runs short serves its nearest pairs first and counts the others
 (:attr:`PairContacts.pool_shortfalls`); a pair served late shows in the late activation.
 """
 
