@@ -22,8 +22,7 @@ from typing import Any, Mapping
 import numpy as np
 
 from hbexu.analysis import Channel
-from hbexu.scenarios.time_zero import CONTACT_THRESHOLD_N
-from hbexu.scenarios.to_rest import body_cg_m
+from hbexu.scenarios.to_rest import body_cg_m, vehicle_contact_s
 
 #: energy the integration may create, relative to the vehicle's work (plus an absolute floor, J)
 ENERGY_TOLERANCE_RELATIVE = 0.02
@@ -142,16 +141,16 @@ def projection(system: Any, channels: Mapping[str, Channel], poses: Mapping[str,
         return {}
     masses = {name: segment.mass_kg for name, segment in system.model.subject.segments.items()}
     velocity = np.gradient(body_cg_m(poses, masses), time_s, axis=0)
-    force = np.linalg.norm(channels["body_contact_force_global"].values, axis=1)
-    in_contact = np.interp(time_s, channels["body_contact_force_global"].time_s, force) >= CONTACT_THRESHOLD_N
-    touched = np.flatnonzero(in_contact)
-    if not len(touched):
+    contact = vehicle_contact_s(channels)
+    if contact is None:
         return {}
-    ended = bool(touched[-1] < len(time_s) - 1)
-    index = int(touched[-1] + 1) if ended else len(time_s) - 1
+    # the pose samples at the first contact and the first after the last one
+    first, after = int(np.searchsorted(time_s, contact[0])), int(np.searchsorted(time_s, contact[1], side="right"))
+    ended = after < len(time_s)
+    index = after if ended else len(time_s) - 1
     van = channels["vehicle_speed"]
     van_speed = float(np.interp(time_s[index], van.time_s, van.values))
-    impact_speed = float(np.interp(time_s[touched[0]], van.time_s, van.values))
+    impact_speed = float(np.interp(time_s[min(first, len(time_s) - 1)], van.time_s, van.values))
     speed = float(np.linalg.norm(velocity[index, :2]))
     return {"projection_time_s": float(time_s[index]), "projection_contact_ended": ended,
             "projection_speed_m_s": speed, "projection_vehicle_speed_m_s": van_speed,

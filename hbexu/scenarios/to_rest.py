@@ -81,12 +81,12 @@ def ground_impact_time_s(channels: Mapping[str, Channel], settings: RestSettings
     return float(force.time_s[hits[0]]) if hits.size else None
 
 
-def vehicle_contact_end_s(channels: Mapping[str, Channel]) -> float | None:
-    """The last time the body's vehicle contact force is at least the time-zero threshold, s from T0 (None:
-    the body never touched the vehicle)."""
+def vehicle_contact_s(channels: Mapping[str, Channel]) -> tuple[float, float] | None:
+    """The first and the last time the body's vehicle contact force is at least the time-zero threshold, s from
+    T0 (None: the body never touched the vehicle)."""
     force = channels["body_contact_force_global"]
     touching = np.flatnonzero(np.linalg.norm(force.values, axis=1) >= CONTACT_THRESHOLD_N)
-    return float(force.time_s[touching[-1]]) if touching.size else None
+    return (float(force.time_s[touching[0]]), float(force.time_s[touching[-1]])) if touching.size else None
 
 
 def vehicle_phase(channels: Mapping[str, Channel], ground: float | None,
@@ -96,9 +96,9 @@ def vehicle_phase(channels: Mapping[str, Channel], ground: float | None,
     vehicle-impact criteria are computed from."""
     settings = settings or rest_settings()
     ends = [] if ground is None else [ground - settings.window_before_s]
-    contact_end = vehicle_contact_end_s(channels)
-    if contact_end is not None:
-        ends.append(contact_end + settings.window_after_contact_s)
+    contact = vehicle_contact_s(channels)
+    if contact is not None:
+        ends.append(contact[1] + settings.window_after_contact_s)
     if not ends:
         return dict(channels)
     cut = {name: _window(channel, -math.inf, min(ends)) for name, channel in channels.items()}
