@@ -87,10 +87,12 @@ def _plate(mbs):
 
 
 def _solve(mbs, pairs, end_time_s, step_s, **settings):
-    """Assemble and run with velocity Verlet, the pairs switched every 1 ms (the first switching forced)."""
+    """Assemble and run (velocity Verlet unless ``solver`` says), the pairs switched every 1 ms (the first
+    switching forced)."""
     mbs.Assemble()
     pairs.update(0.0, force=True)
-    run(mbs, SolverSettings(end_time_s=end_time_s, time_step_s=step_s, solver="velocity_verlet", **settings),
+    settings = {"solver": "velocity_verlet", **settings}
+    run(mbs, SolverSettings(end_time_s=end_time_s, time_step_s=step_s, **settings),
         between=lambda m, t: pairs.update(t) or True, period_s=1e-3)
 
 
@@ -324,11 +326,12 @@ def _two_placements(mbs, kind):
     return pairs, body
 
 
+@pytest.mark.parametrize("solver", ["velocity_verlet", "generalized_alpha"])
 @pytest.mark.parametrize("kind", ["triangle", "sphere"])
-def test_a_pool_object_moved_to_other_segments_pushes_them_as_their_own_object_would(monkeypatch, kind):
+def test_a_pool_object_moved_to_other_segments_pushes_them_as_their_own_object_would(monkeypatch, kind, solver):
     """A pool of one object serves two placements: it is moved from pair A (apart by then) to pair B, whose
     struck ball then moves exactly as with an object for each pair (Exudyn's coordinate lists are rebuilt
-    after the move: without that the force would still go to A's segments)."""
+    after the move: without that the force would still go to A's segments), explicit or implicit."""
     import exudyn as exu
     from exudyn.itemInterface import SensorBody
 
@@ -341,7 +344,7 @@ def test_a_pool_object_moved_to_other_segments_pushes_them_as_their_own_object_w
         pairs, body = _two_placements(mbs, kind)
         sensor = mbs.AddSensor(SensorBody(bodyNumber=body, outputVariableType=exu.OutputVariableType.Velocity,
                                           storeInternal=True))
-        _solve(mbs, pairs, 0.04, 2.5e-5)
+        _solve(mbs, pairs, 0.04, 2.5e-5, solver=solver)
         assert pairs.pool_shortfalls == 0 and pairs.late_activation_m == 0.0
         return pairs.object_count, pairs.object_moves, mbs.GetSensorStoredData(sensor)
 
