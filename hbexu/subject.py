@@ -121,7 +121,8 @@ def stable_stop_damping(segments: Mapping[str, SegmentParameters], joints: Mappi
                       for axes in limits)
         stop = sum(max(limit.stop_damping_Nms_per_rad for limit in axes) for axes in limits)
         allowed = largest_stable_damping(float(np.linalg.eigvalsh(segment.inertia_kg_m2).min()))
-        factor[name] = 1.0 if damping <= allowed else max(0.0, 1.0 - (damping - allowed) / stop)
+        # only the stop damping is reduced (a segment whose joints have none keeps what it has)
+        factor[name] = 1.0 if damping <= allowed or stop <= 0.0 else max(0.0, 1.0 - (damping - allowed) / stop)
     stable = {}
     for name, joint in joints.items():
         scale = min(factor[joint.parent], factor[joint.child])

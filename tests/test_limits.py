@@ -257,3 +257,16 @@ def test_a_small_subjects_spine_released_past_both_stops_comes_back_without_spin
         period_s=1e-3)
     assert max(spin) < 10.0  # 2 rad/s now; 309 rad/s with the table's stop damping
     assert spin[-1] < 0.5 * max(spin)
+
+
+def test_joints_without_stop_damping_come_back_unchanged_however_damped():
+    """Only stop damping is reduced: joints that have none (a table of one's own) are returned as they are, even
+    where their joint damping alone is above the bound (it used to divide by their zero stop damping)."""
+    from hbexu.subject import make_subject, stable_stop_damping
+
+    subject = make_subject(1.0, 30.0)
+    joints = {name: dataclasses.replace(joint, limits=tuple(
+        dataclasses.replace(limit, stop_damping_Nms_per_rad=0.0, joint_damping_Nms_per_rad=10.0)
+        for limit in joint.limits)) for name, joint in subject.joints.items()}
+    stable = stable_stop_damping(subject.segments, joints)
+    assert all(stable[name] is joints[name] for name in joints)
