@@ -49,17 +49,19 @@ def matrix_to_rotation_vector(rotation: ArrayLike) -> NDArray[np.float64]:
     trace = d0 + d1 + d2
     # 4 w^2, 4 x^2, 4 y^2, 4 z^2 (the largest is at least 1) and the other products of two components, times 4:
     # w x, w y, w z from the skew part, x y, x z, y z from the symmetric part
-    big = np.stack([1.0 + trace, 1.0 + d0 - d1 - d2, 1.0 - d0 + d1 - d2, 1.0 - d0 - d1 + d2], axis=1)
+    big = (1.0 + trace, 1.0 + d0 - d1 - d2, 1.0 - d0 + d1 - d2, 1.0 - d0 - d1 + d2)
     wx, wy, wz = m[:, 2, 1] - m[:, 1, 2], m[:, 0, 2] - m[:, 2, 0], m[:, 1, 0] - m[:, 0, 1]
     xy, xz, yz = m[:, 0, 1] + m[:, 1, 0], m[:, 0, 2] + m[:, 2, 0], m[:, 1, 2] + m[:, 2, 1]
-    # row k holds 4 q_k (w, x, y, z); divided by s = 4 q_k it is the quaternion (its own entry is set apart)
-    products = np.stack([np.stack([big[:, 0], wx, wy, wz], axis=1), np.stack([wx, big[:, 1], xy, xz], axis=1),
-                         np.stack([wy, xy, big[:, 2], yz], axis=1), np.stack([wz, xz, yz, big[:, 3]], axis=1)], axis=1)
-    rows = np.arange(len(m))
-    choice = np.argmax(np.stack([trace, d0, d1, d2], axis=1), axis=1)  # the largest of the four
-    s = 2.0 * np.sqrt(big[rows, choice])
-    q = products[rows, choice] / s[:, None]
-    q[rows, choice] = 0.25 * s
+    # row k holds 4 q_k (w, x, y, z); divided by s = 4 q_k it is the quaternion (its own entry is 0.25 s)
+    products = ((big[0], wx, wy, wz), (wx, big[1], xy, xz), (wy, xy, big[2], yz), (wz, xz, yz, big[3]))
+    choice = np.argmax(np.stack([trace, d0, d1, d2]), axis=0)  # the largest of the four
+    q = np.empty((len(m), 4))
+    for k, row in enumerate(products):  # each sample from its own row, the rows gathered, not stacked
+        rows = np.flatnonzero(choice == k)
+        if len(rows):
+            s = 2.0 * np.sqrt(big[k][rows])
+            for j, product in enumerate(row):
+                q[rows, j] = 0.25 * s if j == k else product[rows] / s
     q[q[:, 0] < 0] *= -1.0  # w >= 0: the angle is at most pi
     v = q[:, 1:]
     norm = np.linalg.norm(v, axis=1)

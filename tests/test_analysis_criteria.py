@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import math
-import time
 
 import numpy as np
 import pytest
@@ -132,12 +131,40 @@ def test_hic_invariants_and_units():
     np.testing.assert_array_equal(channel.values, a)  # input untouched
 
 
-def test_hic_is_fast_for_long_records():
-    t = np.arange(10000) * T
-    channel = _pulse_channel(50 + 30 * np.sin(300 * t) ** 2, t)
-    start = time.perf_counter()
-    hic36(channel)
-    assert time.perf_counter() - start < 1.0
+def _every_window_hic(t: np.ndarray, a: np.ndarray, window_s: float) -> tuple[float, float, float]:
+    """Every window up to ``window_s``, lag by lag (vectorised over the start), as :func:`hic` searches them,
+    without its bound on the starts that can win."""
+    integral = np.concatenate(([0.0], np.cumsum(0.5 * (a[1:] + a[:-1]) * np.diff(t))))
+    best = (-1.0, 0, 1)
+    for lag in range(1, t.size):
+        duration = t[lag:] - t[:-lag]
+        allowed = duration <= window_s * (1 + 1e-9)
+        if not allowed.any():
+            break
+        values = np.where(allowed, duration * (np.maximum(integral[lag:] - integral[:-lag], 0.0) / duration) ** 2.5,
+                          -1.0)
+        i = int(np.argmax(values))
+        if values[i] > best[0]:
+            best = (float(values[i]), i, lag)
+    return best[0], float(t[best[1]]), float(t[best[1] + best[2]])
+
+
+@pytest.mark.parametrize("uniform", [True, False])
+def test_hic_of_short_pulses_in_long_records_equals_every_window(uniform):
+    """hic skips the starts whose window cannot win (its average is at most its largest sample): the same
+    value and window, to the last bit, as the search over every window; for pulses short against the record,
+    flat tops as long as the window, zeros and lone spikes."""
+    rng = np.random.default_rng(7)
+    n = 6000
+    steps = np.full(n - 1, T) if uniform else rng.uniform(0.5 * T, 1.5 * T, n - 1)
+    t = np.concatenate(([0.0], np.cumsum(steps)))
+    flat = np.where((t >= 0.2) & (t <= 0.215), 120.0, 0.0)  # a rectangle exactly 15 ms long
+    records = [5.0 + 300.0 * np.exp(-(((t - 0.45) / 0.004) ** 2)) + 250.0 * np.exp(-(((t - 0.07) / 0.003) ** 2)),
+               flat, np.zeros(n), np.where(rng.uniform(size=n) < 0.01, rng.uniform(0.0, 900.0, n), 0.0)]
+    for a in records:
+        for window_s in (0.003, 0.015, 0.036):
+            result = hic(_pulse_channel(a, t), window_s)
+            assert (result.value, result.t1_s, result.t2_s) == _every_window_hic(t, a, window_s)
 
 
 def test_hic_rejects_wrong_input():

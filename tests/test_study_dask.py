@@ -69,6 +69,19 @@ def test_outputs_table_plots_and_study_record(speeds_run):
     assert pyarrow.read_table(out / "results.parquet").num_rows == 3
 
 
+def test_local_workers_run_without_the_statistical_profiler(executor):
+    """The local cluster's workers skip Dask's profiler and sample their system monitor every 5 s (threads that
+    would take the GIL from the cases every 10 and 500 ms)."""
+    from hbexu.study.executors import LOCAL_WORKER_CONFIG
+
+    def callbacks(dask_worker):
+        return "profile" in dask_worker.periodic_callbacks, dask_worker.periodic_callbacks["monitor"].callback_time
+
+    state = executor._client.run(callbacks)  # the Dask client behind the executor
+    assert len(state) == 2 and LOCAL_WORKER_CONFIG["distributed.admin.system-monitor.interval"] == "5s"
+    assert all(not profiled and interval == 5000 for profiled, interval in state.values()), state
+
+
 def test_resume_runs_only_the_missing_cases(speeds_run, executor):
     study, out, _, _ = speeds_run
     deleted = study.cases[1]

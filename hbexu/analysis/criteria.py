@@ -165,8 +165,10 @@ def hic(channel: Channel, max_window_s: float = HIC15_WINDOW_S) -> HicResult:
     -----
     The integral is the cumulative trapezoid rule over the samples; t1 and t2
     run over every pair of samples no more than Tmax apart (every lag, not only
-    windows of exactly Tmax, which undervalues short pulses). Cost O(N L) for L
-    samples per Tmax: about 10 ms for 10 000 samples at 10 kHz.
+    windows of exactly Tmax, which undervalues short pulses). Starts whose window
+    cannot win (its average is at most its largest sample) are skipped; cost
+    O(N L) at worst for L samples per Tmax, a few ms for a 3 s record at 10 kHz
+    with one head impact.
     """
     accel_g = _acceleration_g(channel, "HIC")
     window_s = _checks.positive_number(max_window_s, "max_window_s", "s")
@@ -180,25 +182,59 @@ def hic(channel: Channel, max_window_s: float = HIC15_WINDOW_S) -> HicResult:
     t = channel.time_s
     integral_g_s = np.concatenate(([0.0], np.cumsum(0.5 * (accel_g[1:] + accel_g[:-1]) * np.diff(t))))
     limit_s = window_s * (1.0 + _WINDOW_RTOL)
+    starts = _possible_window_starts(t, accel_g, integral_g_s, limit_s)
 
     best_value, best_i, best_lag = -1.0, 0, 1
     for lag in range(1, t.size):
-        duration_s = t[lag:] - t[:-lag]
+        starts = starts[starts < t.size - lag]
+        duration_s = t[starts + lag] - t[starts]
         allowed = duration_s <= limit_s
         if not allowed.any():
             break  # windows only get longer with the lag
         # Clip rounding noise of the cumulative sum, so flat zero stretches give 0, not NaN.
-        area_g_s = np.maximum(integral_g_s[lag:] - integral_g_s[:-lag], 0.0)
+        area_g_s = np.maximum(integral_g_s[starts + lag] - integral_g_s[starts], 0.0)
         values = np.where(allowed, duration_s * (area_g_s / duration_s) ** 2.5, -1.0)
         i = int(np.argmax(values))
         if values[i] > best_value:
-            best_value, best_i, best_lag = float(values[i]), i, lag
+            best_value, best_i, best_lag = float(values[i]), int(starts[i]), lag
     return HicResult(
         value=best_value,
         t1_s=float(t[best_i]),
         t2_s=float(t[best_i + best_lag]),
         max_window_s=window_s,
     )
+
+
+def _possible_window_starts(t: np.ndarray, accel_g: np.ndarray, integral_g_s: np.ndarray,
+                            limit_s: float) -> np.ndarray:
+    """The samples at which a window with the largest HIC can start (indices, ascending).
+
+    A window's average is at most the largest sample in it, so a window from t1 is worth at most
+    ``limit_s * M(t1)^2.5``, M(t1) the largest sample up to ``limit_s`` later; a start whose bound is below the
+    HIC of some window (here the best window of about half the limit) cannot win, nor tie. The windows that are
+    left are evaluated exactly as all would be: the result is the same, found in a fraction of the time when
+    the pulse is short against the record."""
+    n = t.size
+    if n < 3:
+        return np.arange(n)
+    last = np.searchsorted(t, t + limit_s, side="right") - 1  # the last sample of the longest window from each
+    # a sparse table of running maxima (level k: the largest of 2^k samples from each) gives each M(t1)
+    levels = [accel_g]
+    while 2 ** len(levels) <= int(np.max(last - np.arange(n))) + 1:
+        width, previous = 2 ** (len(levels) - 1), levels[-1]
+        levels.append(np.concatenate([np.maximum(previous[:-width], previous[width:]), previous[-width:]]))
+    count = last - np.arange(n) + 1
+    level = np.floor(np.log2(count)).astype(np.int64)
+    table = np.stack(levels)
+    largest = np.maximum(table[level, np.arange(n)], table[level, last - 2 ** level + 1])
+    # a lower bound of the best: the best window of the lag of about half the limit
+    lag = max(1, min(n - 1, int(np.median(count[count > 1] - 1) // 2) if np.any(count > 1) else 1))
+    duration_s = t[lag:] - t[:-lag]
+    area_g_s = np.maximum(integral_g_s[lag:] - integral_g_s[:-lag], 0.0)
+    found = np.where(duration_s <= limit_s, duration_s * (area_g_s / duration_s) ** 2.5, -1.0)
+    # (the margin covers the rounding of the cumulative integral: a flat window's average may exceed its largest
+    # sample by an ulp)
+    return np.flatnonzero(limit_s * largest ** 2.5 >= (1.0 - 1e-9) * found.max())
 
 
 def hic15(channel: Channel) -> HicResult:

@@ -29,8 +29,9 @@ SEGMENT_TO_J211.setflags(write=False)
 
 def to_j211(vectors_global: ArrayLike, rotations: ArrayLike) -> NDArray[np.float64]:
     """Global vectors (n, 3) in the J211 frame of a segment with rotations (n, 3, 3) (segment to global)."""
-    return np.einsum("ij,nkj,nk->ni", SEGMENT_TO_J211, np.asarray(rotations, dtype=float),
-                     np.asarray(vectors_global, dtype=float))
+    # R^T v first: einsum is three times slower with the three operands at once
+    local = np.einsum("nkj,nk->nj", np.asarray(rotations, dtype=float), np.asarray(vectors_global, dtype=float))
+    return local_to_j211(local)
 
 
 def local_to_j211(vectors_local: ArrayLike) -> NDArray[np.float64]:

@@ -26,6 +26,14 @@ WORKERS_PER_CORE = 4
 #: how long connecting to a scheduler, and waiting for its workers, may take, s
 CONNECT_TIMEOUT_S = 10.0
 WORKERS_TIMEOUT_S = 120.0
+#: Dask settings of a local cluster's workers. A case holds the GIL for a millisecond at a time (each Exudyn step
+#: chunk): Dask's statistical profiler (every 10 ms) and its memory (100 ms) and system (500 ms) monitors each
+#: wake a thread that must take the GIL from the case, which cost the validation case 5-10 % of its time in a
+#: worker (README, Performance). The profiler feeds only the dashboard's profile page; the monitors keep running,
+#: less often.
+LOCAL_WORKER_CONFIG = {"distributed.worker.profile.enabled": False,
+                       "distributed.worker.memory.monitor-interval": "1s",
+                       "distributed.admin.system-monitor.interval": "5s"}
 
 
 def default_workers() -> int:
@@ -148,9 +156,13 @@ def dask_executor(scheduler: str | None = None, workers: int | None = None,
                 raise HbexuInputError(f"only {have} of the {workers} workers asked for (--workers) connected to "
                                       f"{scheduler} within {WORKERS_TIMEOUT_S:g} s") from None
     else:
-        # ":0": the scheduler's HTTP server on a free port, so that several local studies run side by side
-        cluster = LocalCluster(n_workers=workers or default_workers(), threads_per_worker=1, processes=True,
-                               dashboard_address=":0")
+        import dask
+
+        # ":0": the scheduler's HTTP server on a free port, so that several local studies run side by side; the
+        # workers take the configuration in effect when they start
+        with dask.config.set(LOCAL_WORKER_CONFIG):
+            cluster = LocalCluster(n_workers=workers or default_workers(), threads_per_worker=1, processes=True,
+                                   dashboard_address=":0")
         client = Client(cluster)
     try:
         client.run(warm_up)  # imports once per worker, in parallel, before the first case
