@@ -218,17 +218,20 @@ def _possible_window_starts(t: np.ndarray, accel_g: np.ndarray, integral_g_s: np
     if n < 3:
         return np.arange(n)
     last = np.searchsorted(t, t + limit_s, side="right") - 1  # the last sample of the longest window from each
-    # a sparse table of running maxima (level k: the largest of 2^k samples from each) gives each M(t1)
-    levels = [accel_g]
-    while 2 ** len(levels) <= int(np.max(last - np.arange(n))) + 1:
-        width, previous = 2 ** (len(levels) - 1), levels[-1]
-        levels.append(np.concatenate([np.maximum(previous[:-width], previous[width:]), previous[-width:]]))
     count = last - np.arange(n) + 1
     level = np.floor(np.log2(count)).astype(np.int64)
-    table = np.stack(levels)
-    largest = np.maximum(table[level, np.arange(n)], table[level, last - 2 ** level + 1])
+    # running maxima of 2^k samples from each sample, level by level (one level in memory): M(t1) is the larger
+    # of the two that cover its window
+    largest = np.empty(n)
+    running = accel_g
+    for k in range(int(level.max()) + 1):
+        at = np.flatnonzero(level == k)
+        largest[at] = np.maximum(running[at], running[last[at] - 2 ** k + 1])
+        width = 2 ** k
+        if width < n:
+            running = np.concatenate([np.maximum(running[:-width], running[width:]), running[-width:]])
     # a lower bound of the best: the best window of the lag of about half the limit
-    lag = max(1, min(n - 1, int(np.median(count[count > 1] - 1) // 2) if np.any(count > 1) else 1))
+    lag = max(1, int(np.median(count - 1)) // 2)
     duration_s = t[lag:] - t[:-lag]
     area_g_s = np.maximum(integral_g_s[lag:] - integral_g_s[:-lag], 0.0)
     found = np.where(duration_s <= limit_s, duration_s * (area_g_s / duration_s) ** 2.5, -1.0)
