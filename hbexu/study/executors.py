@@ -28,9 +28,9 @@ CONNECT_TIMEOUT_S = 10.0
 WORKERS_TIMEOUT_S = 120.0
 #: Dask settings of a local cluster's workers. A case holds the GIL for a millisecond at a time (each Exudyn step
 #: chunk): Dask's statistical profiler (every 10 ms) and its memory (100 ms) and system (500 ms) monitors each
-#: wake a thread that must take the GIL from the case, which cost the validation case 5-10 % of its time in a
-#: worker (README, Performance). The profiler feeds only the dashboard's profile page; the monitors keep running,
-#: less often.
+#: wake a thread that must take the GIL from the case, which cost the validation case 4-15 % of its time in a
+#: worker on a quiet machine, more on a busy one (README, Performance). The profiler feeds only the dashboard's
+#: profile page; the monitors keep running, less often.
 LOCAL_WORKER_CONFIG = {"distributed.worker.profile.enabled": False,
                        "distributed.worker.memory.monitor-interval": "1s",
                        "distributed.admin.system-monitor.interval": "5s"}
