@@ -213,6 +213,8 @@ class PairContacts:
         self._states: NodeStates | None = None
         self._spheres: list[Sphere] = []
         self._sphere_ids: dict[int, int] = {}
+        self._marker_bodies: dict[int, int] = {}
+        self._surface_points: dict[int, list[Any]] = {}
         self._surfaces: list[TriangleSurface] = []
         self._placements: dict[tuple[Any, ...], _Placement] = {}
         # sphere-triangle pairs (sphere, surface, triangle, layer radius) and sphere-sphere pairs (sphere a,
@@ -256,7 +258,19 @@ class PairContacts:
         return len(self._surfaces) - 1
 
     def _body(self, sphere: Sphere) -> int:
-        return int(self._mbs.GetMarker(sphere.marker)["bodyNumber"])
+        marker = int(sphere.marker)
+        if marker not in self._marker_bodies:  # Exudyn hands the whole marker over as a dict (1.7 us)
+            self._marker_bodies[marker] = int(self._mbs.GetMarker(marker)["bodyNumber"])
+        return self._marker_bodies[marker]
+
+    def _triangle_points(self, surface_id: int) -> list[Any]:
+        """Each triangle's corners of a surface as Exudyn takes them, made once for all the spheres' pairs."""
+        import exudyn as exu
+
+        if surface_id not in self._surface_points:
+            self._surface_points[surface_id] = [exu.Vector3DList([list(p) for p in points])
+                                                for points in self._surfaces[surface_id].triangles_m]
+        return self._surface_points[surface_id]
 
     def _placement(self, kind: str, bodies: tuple[int, ...], surface_marker: Any = None, full: bool = False
                    ) -> tuple[Any, ...]:
@@ -276,8 +290,6 @@ class PairContacts:
         """Pairs of one sphere with every triangle of a surface (one per triangle and layer); ``bottoming``
         (fraction of the radius, stiffness N/m) adds a linear layer from that penetration on; ``full_pool``
         gives every pair an object (a surface the whole body may lie on)."""
-        import exudyn as exu
-
         sphere_id, surface_id = self._sphere_id(sphere), self._surface_id(surface)
         body = self._body(sphere)
         placement = self._placement("triangle", (body,), surface.marker, full=full_pool)
@@ -287,14 +299,14 @@ class PairContacts:
         layers = law.layers
         if bottoming is not None:
             layers = (*layers, Layer(bottoming[0] * sphere.radius_m, bottoming[1], 1.0))
-        for triangle_index, (points, edges) in enumerate(zip(surface.triangles_m, surface.include_edges)):
+        for triangle_index, (points, edges) in enumerate(zip(self._triangle_points(surface_id), surface.include_edges)):
             for layer_index, layer in enumerate(layers):
                 if layer.onset_m > MAX_ONSET_FRACTION * sphere.radius_m:
                     self.dropped_layers += 1
                     continue
                 radius = sphere.radius_m - layer.onset_m
                 stop = layer_index >= len(law.layers)  # the bottoming stop: continuous across faces, edges and all
-                parameters = {"sphereRadius": radius, "trianglePoints": exu.Vector3DList([list(p) for p in points]),
+                parameters = {"sphereRadius": radius, "trianglePoints": points,
                               "includeEdges": 7 if stop else int(edges), **self._law_parameters(law, layer, slowest)}
                 name = f"{sphere.segment}_s{sphere_id}_{surface.name}_t{triangle_index}_l{layer_index}"
                 self._st.append((sphere_id, surface_id, triangle_index, radius))
