@@ -104,14 +104,21 @@ def model_joint_load_sensors(mbs: Any, model: HumanModel, joint: str) -> JointLo
 def add_penalty_joint_load(mbs: Any, spec: JointSpec, penalty: JointPenalty, parent_node: Any | None,
                            child_node: Any) -> PenaltyJointLoad:
     """The velocity-coordinate sensors (stored in memory) of a penalty joint's segment nodes; ``parent_node`` None
-    for a fixed parent."""
+    for a fixed parent. A node that already has one (the neck, between the upper and the lower neck load cell)
+    keeps it: every sensor is evaluated at every sample."""
     import exudyn as exu
     from exudyn.itemInterface import SensorNode
 
-    sensors = tuple(None if node is None else mbs.AddSensor(SensorNode(
-        name=f"{spec.name}_load_{role}_velocity", nodeNumber=node, outputVariableType=exu.OutputVariableType.Coordinates_t,
-        storeInternal=True, writeToFile=False)) for role, node in (("parent", parent_node), ("child", child_node)))
-    return PenaltyJointLoad(spec, penalty, sensors)
+    def velocities(node: Any) -> Any:
+        name = f"{mbs.GetNode(node)['name']}_velocity_coordinates"
+        found = mbs.GetSensorNumber(name)
+        if int(found) >= 0:
+            return found
+        return mbs.AddSensor(SensorNode(name=name, nodeNumber=node, storeInternal=True, writeToFile=False,
+                                        outputVariableType=exu.OutputVariableType.Coordinates_t))
+
+    return PenaltyJointLoad(spec, penalty, tuple(None if node is None else velocities(node)
+                                                 for node in (parent_node, child_node)))
 
 
 def penalty_connector_outputs(spec: JointSpec, penalty: JointPenalty, parent: tuple[np.ndarray, ...],
