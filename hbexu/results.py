@@ -66,8 +66,10 @@ def library_versions() -> dict[str, str]:
 
 
 def _npz_bytes(arrays: Mapping[str, np.ndarray]) -> bytes:
+    # stored, not deflated: float64 channels deflate by only 13 %, at 28 times the time (1.2 s for a 3.3 s run to
+    # rest at 10 kHz, more than its post-processing)
     buffer = io.BytesIO()
-    np.savez_compressed(buffer, **arrays)
+    np.savez(buffer, **arrays)
     return buffer.getvalue()
 
 

@@ -33,11 +33,10 @@ def tmpfs(path: Path, size: str):
 
 def fill(folder: Path) -> None:
     """Write to ``folder`` until its file system is full."""
-    with open(folder / "filler", "wb") as stream:
+    with open(folder / "filler", "wb", buffering=0) as stream:  # unbuffered: nothing left to write at close
         try:
             while True:
                 stream.write(b"\0" * 65536)
-                stream.flush()
         except OSError as error:
             assert error.errno == errno.ENOSPC
 
@@ -93,7 +92,7 @@ def test_every_command_refuses_a_read_only_folder_before_computing(done, tmp_pat
 def test_a_disk_that_fills_during_the_write_leaves_no_mixture(done, tmp_path, capsys):
     """The old result fits; the new one does not: readers then refuse the folder, they never see the old
     results.json with new channels."""
-    with tmpfs(tmp_path / "small", "4m") as out:  # the 0.1 s result is 3.0 MB
+    with tmpfs(tmp_path / "small", "4m") as out:  # the 0.1 s result is 3.2 MB
         shutil.copytree(done / "run", out / "run")
         assert read_results(out / "run")[0]["status"] == "completed"
         code = main(["simulate", "pedestrian-van", "--end-time", "0.1", "--speed-kmh", "36", "--quiet",
