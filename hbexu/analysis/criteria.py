@@ -187,13 +187,9 @@ def hic(channel: Channel, max_window_s: float = HIC15_WINDOW_S) -> HicResult:
     best_value, best_i, best_lag = -1.0, 0, 1
     for lag in range(1, t.size):
         starts = starts[starts < t.size - lag]
-        duration_s = t[starts + lag] - t[starts]
-        allowed = duration_s <= limit_s
-        if not allowed.any():
+        values = _window_hic(t, integral_g_s, starts, lag, limit_s)
+        if not np.any(values >= 0.0):
             break  # windows only get longer with the lag
-        # Clip rounding noise of the cumulative sum, so flat zero stretches give 0, not NaN.
-        area_g_s = np.maximum(integral_g_s[starts + lag] - integral_g_s[starts], 0.0)
-        values = np.where(allowed, duration_s * (area_g_s / duration_s) ** 2.5, -1.0)
         i = int(np.argmax(values))
         if values[i] > best_value:
             best_value, best_i, best_lag = float(values[i]), int(starts[i]), lag
@@ -203,6 +199,14 @@ def hic(channel: Channel, max_window_s: float = HIC15_WINDOW_S) -> HicResult:
         t2_s=float(t[best_i + best_lag]),
         max_window_s=window_s,
     )
+
+
+def _window_hic(t: np.ndarray, integral_g_s: np.ndarray, starts: np.ndarray, lag: int, limit_s: float) -> np.ndarray:
+    """HIC of the windows of ``lag`` samples from ``starts``; -1 for those longer than ``limit_s``."""
+    duration_s = t[starts + lag] - t[starts]
+    # Clip rounding noise of the cumulative sum, so flat zero stretches give 0, not NaN.
+    area_g_s = np.maximum(integral_g_s[starts + lag] - integral_g_s[starts], 0.0)
+    return np.where(duration_s <= limit_s, duration_s * (area_g_s / duration_s) ** 2.5, -1.0)
 
 
 def _possible_window_starts(t: np.ndarray, accel_g: np.ndarray, integral_g_s: np.ndarray,
@@ -232,9 +236,7 @@ def _possible_window_starts(t: np.ndarray, accel_g: np.ndarray, integral_g_s: np
             running = np.concatenate([np.maximum(running[:-width], running[width:]), running[-width:]])
     # a lower bound of the best: the best window of the lag of about half the limit
     lag = max(1, int(np.median(count - 1)) // 2)
-    duration_s = t[lag:] - t[:-lag]
-    area_g_s = np.maximum(integral_g_s[lag:] - integral_g_s[:-lag], 0.0)
-    found = np.where(duration_s <= limit_s, duration_s * (area_g_s / duration_s) ** 2.5, -1.0)
+    found = _window_hic(t, integral_g_s, np.arange(n - lag), lag, limit_s)
     # (the margin covers the rounding of the cumulative integral: a flat window's average may exceed its largest
     # sample by an ulp)
     return np.flatnonzero(limit_s * largest ** 2.5 >= (1.0 - 1e-9) * found.max())
