@@ -2,9 +2,16 @@
 
 from __future__ import annotations
 
+import os
+
 import pytest
 
+from hbexu.cache import CACHE_DIR_VARIABLE
 from hbexu.subject import make_subject
+
+# every test settles from scratch (a stance from the user's cache would hide what a test changed); the
+# cache's own tests set a folder of their own. Set before any worker or subprocess starts: they inherit it.
+os.environ[CACHE_DIR_VARIABLE] = ""
 
 
 @pytest.fixture(scope="session")

@@ -184,14 +184,22 @@ def _relative_error(layers: Sequence[Layer], curve: LoadingCurve) -> float:
     return float(np.max(np.abs(fitted - curve.force_N) / scale))
 
 
-def _linear_layers(curve: LoadingCurve, onsets: NDArray[np.float64]) -> tuple[Layer, ...]:
-    """Non-negative linear layers at ``onsets`` fitted to the curve in relative (not absolute) error."""
+def _fit_samples(curve: LoadingCurve) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
+    """Where :func:`_linear_layers` compares layers with the curve: penetrations, the curve's forces there
+    and the error scale of each (its force, at least :data:`ERROR_FLOOR` of the largest)."""
+    samples = np.linspace(curve.penetration_m[0] * 0.1, curve.penetration_m[-1], 200)
+    target = curve.force_at(samples)
+    return samples, target, np.maximum(target, ERROR_FLOOR * curve.force_N[-1])
+
+
+def _linear_layers(samples: tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]],
+                   onsets: NDArray[np.float64]) -> tuple[Layer, ...]:
+    """Non-negative linear layers at ``onsets`` fitted to a curve's :func:`_fit_samples` in relative (not
+    absolute) error."""
     from scipy.optimize import nnls
 
-    samples = np.linspace(curve.penetration_m[0] * 0.1, curve.penetration_m[-1], 200)
-    basis = np.maximum(samples[:, None] - onsets[None, :], 0.0)
-    target = curve.force_at(samples)
-    scale = np.maximum(target, ERROR_FLOOR * curve.force_N[-1])
+    penetration, target, scale = samples
+    basis = np.maximum(penetration[:, None] - onsets[None, :], 0.0)
     stiffness, _ = nnls(basis / scale[:, None], target / scale)
     return tuple(Layer(float(o), float(k), 1.0) for o, k in zip(onsets, stiffness) if k > 0)
 
@@ -211,10 +219,10 @@ def fit_layers(curve: LoadingCurve, max_layers: int = MAX_LAYERS) -> tuple[tuple
     best = (best[0], _relative_error(best[0], curve))
     if best[1] <= SINGLE_LAYER_TOLERANCE or max_layers == 1:
         return best
-    candidates = curve.penetration_m[:-1]
+    candidates, samples = curve.penetration_m[:-1], _fit_samples(curve)
     for count in range(1, min(max_layers - 1, len(candidates)) + 1):
         for chosen in combinations(candidates, count):
-            layers = _linear_layers(curve, np.array((0.0,) + chosen))
+            layers = _linear_layers(samples, np.array((0.0,) + chosen))
             for option in (layers, _steepened(curve, layers)):
                 error = _relative_error(option, curve)
                 if error < best[1] - 1e-12:
@@ -245,5 +253,12 @@ def contact_law(sides: Sequence[LoadingCurve], restitution: float, friction: flo
     if not (np.isfinite(friction) and friction >= 0.0):
         raise HbexuInputError(f"friction coefficient must be >= 0, got {friction}")
     curve = in_series(sides)
-    layers, error = fit_layers(curve, max_layers)
+    layers, error = _fit_of_values(curve.penetration_m.tobytes(), curve.force_N.tobytes(), max_layers)
     return ContactLaw(curve, layers, float(restitution), float(friction), error)
+
+
+@lru_cache(maxsize=4096)
+def _fit_of_values(penetration_m: bytes, force_N: bytes, max_layers: int) -> tuple[tuple[Layer, ...], float]:
+    """:func:`fit_layers` of the curve with these values (float64 bytes): curves of equal values share one fit
+    (a left and a right segment, the same sides under another restitution or friction: half the fits)."""
+    return fit_layers(LoadingCurve("", np.frombuffer(penetration_m), np.frombuffer(force_N)), max_layers)

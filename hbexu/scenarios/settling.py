@@ -6,11 +6,14 @@ with the posture held (:mod:`hbexu.connectors.hold`) until the road carries its 
 the impact starts from the settled segment poses with the hold still on, so the body is in static
 equilibrium when the vehicle arrives. Settling is its own simulation: it is not part of the impact's
 time axis. Its poses depend only on the subject, the posture, the sole contact and the formulation, so
-they are computed once per process for each combination.
+they are computed once for each combination: kept in the process, and on disk (:mod:`hbexu.cache`) for
+the next process, which reads them back equal to the last bit instead of settling again.
 """
 
 from __future__ import annotations
 
+import sys
+import warnings
 from dataclasses import dataclass
 from functools import lru_cache
 from types import MappingProxyType
@@ -76,12 +79,103 @@ class SettledStance:
         return {name: move(pose) for name, pose in self.poses.items()}, move(self.support_rest)
 
 
+#: the kind of the settled stances' cache entries
+CACHE_KIND = "settled-stance"
+
+
 @lru_cache(maxsize=32)
 def settle(stature_m: float, mass_kg: float, stance: str, formulation: Formulation | str, solver: str,
            time_step_s: float, friction_shoe_road: float, restitution_foot_road: float,
            friction_regularisation_m_s: float) -> SettledStance:
     """Stand the subject in the stance on the road until it is at rest (see the module docstring); the
-    ``formulation`` (or its name) must serve the ``solver`` (:func:`hbexu.assembly.formulation.formulation_for`)."""
+    ``formulation`` (or its name) must serve the ``solver`` (:func:`hbexu.assembly.formulation.formulation_for`).
+
+    A stance settled before with the same inputs, constants and code is read from the disk cache
+    (:mod:`hbexu.cache`); a new one is stored there."""
+    from hbexu import cache
+
+    inputs = (float(stature_m), float(mass_kg), stance, formulation_for(solver, formulation).name, solver,
+              float(time_step_s), float(friction_shoe_road), float(restitution_foot_road),
+              float(friction_regularisation_m_s))
+    key = cache.cache_key(CACHE_KIND, repr(inputs) + cache.module_constants(*_modules_settling_depends_on()))
+    stored = cache.load_arrays(key)
+    if stored is not None:
+        try:
+            return _stance_from_arrays(stored)
+        except (KeyError, ValueError) as error:
+            warnings.warn(f"ignored a damaged settled-stance cache entry ({error}); settling again",
+                          cache.CacheWarning, stacklevel=2)
+    settled = _settle_run(stature_m, mass_kg, stance, formulation, solver, time_step_s, friction_shoe_road,
+                          restitution_foot_road, friction_regularisation_m_s)
+    cache.store_arrays(key, _stance_arrays(settled))
+    return settled
+
+
+def _modules_settling_depends_on() -> tuple[Any, ...]:
+    """The modules whose constants the settling run uses (a changed constant is a new cache key)."""
+    import hbexu.assembly.formulation
+    import hbexu.connectors.hold
+    import hbexu.connectors.limits
+    import hbexu.connectors.penalty
+    import hbexu.contact.body
+    import hbexu.contact.laws
+    import hbexu.contact.pairs
+    import hbexu.contact.spheres
+    import hbexu.scenarios.recorder
+    import hbexu.scenarios.road
+    import hbexu.simulation
+    import hbexu.subject
+
+    return (sys.modules[__name__], hbexu.assembly.formulation, hbexu.connectors.hold, hbexu.connectors.limits,
+            hbexu.connectors.penalty, hbexu.contact.body, hbexu.contact.laws, hbexu.contact.pairs,
+            hbexu.contact.spheres, hbexu.scenarios.recorder, hbexu.scenarios.road, hbexu.simulation, hbexu.subject)
+
+
+def _stance_arrays(stance: SettledStance) -> dict[str, np.ndarray]:
+    """A settled stance as plain arrays (for the disk cache)."""
+    pairs = list(stance.contact_data.items())
+    return {"segments": np.array(list(stance.poses)),
+            "positions_m": np.array([pose.position_m for pose in stance.poses.values()]),
+            "rotations": np.array([pose.rotation for pose in stance.poses.values()]),
+            "scalars": np.array([stance.settling_time_s, stance.road_force_N, stance.weight_N, stance.max_speed_m_s]),
+            "support_position_m": np.asarray(stance.support_rest.position_m, dtype=float),
+            "support_rotation": np.asarray(stance.support_rest.rotation, dtype=float),
+            "pairs": np.array([name for name, _ in pairs], dtype=str),
+            "pair_sizes": np.array([len(values) for _, values in pairs], dtype=np.int64),
+            "pair_values": np.array([v for _, values in pairs for v in values], dtype=float)}
+
+
+def _stance_from_arrays(arrays: Mapping[str, np.ndarray]) -> SettledStance:
+    """The settled stance of :func:`_stance_arrays`; raises ValueError when the arrays do not make one."""
+    segments, positions, rotations = arrays["segments"], arrays["positions_m"], arrays["rotations"]
+    sizes, values, scalars = arrays["pair_sizes"], arrays["pair_values"], arrays["scalars"]
+    n = len(segments)
+    shapes_fit = (positions.shape == (n, 3) and rotations.shape == (n, 3, 3) and scalars.shape == (4,)
+                  and arrays["support_position_m"].shape == (3,) and arrays["support_rotation"].shape == (3, 3)
+                  and sizes.shape == arrays["pairs"].shape and int(sizes.sum()) == len(values)
+                  and len(set(segments.tolist())) == n > 0 and (sizes >= 0).all())
+    numbers = (positions, rotations, scalars, values, arrays["support_position_m"], arrays["support_rotation"])
+    if not shapes_fit or not all(np.isfinite(a).all() for a in numbers):
+        raise ValueError("its arrays do not make a settled stance (shapes, names or non-finite values)")
+    poses = {}
+    for name, position, rotation in zip(segments.tolist(), positions, rotations):
+        position, rotation = position.copy(), rotation.copy()
+        position.setflags(write=False)
+        rotation.setflags(write=False)
+        poses[name] = SegmentPose(position, rotation)
+    ends = np.cumsum(sizes)
+    contact = {name: tuple(float(v) for v in values[end - size:end])
+               for name, size, end in zip(arrays["pairs"].tolist(), sizes.tolist(), ends.tolist())}
+    settling_time, road_force, weight, max_speed = (float(v) for v in scalars)
+    return SettledStance(MappingProxyType(poses), settling_time, road_force, weight, max_speed,
+                         SegmentPose(arrays["support_position_m"].copy(), arrays["support_rotation"].copy()),
+                         MappingProxyType(contact))
+
+
+def _settle_run(stature_m: float, mass_kg: float, stance: str, formulation: Formulation | str, solver: str,
+                time_step_s: float, friction_shoe_road: float, restitution_foot_road: float,
+                friction_regularisation_m_s: float) -> SettledStance:
+    """The settling run of :func:`settle`."""
     import exudyn as exu
 
     from hbexu.assembly.hold import add_model_hold

@@ -21,7 +21,8 @@ def speed_study(cases: int, end_time_s: float = 0.3) -> Study:
 
 
 def sweep_benchmark(workers: Sequence[int] = (1, 2), cases: int = 8, end_time_s: float = 0.3) -> list[dict[str, Any]]:
-    """Run the same study from scratch on a local Dask cluster of each worker count.
+    """Run the same study from scratch on a local Dask cluster of each worker count (each with an empty
+    settled-stance cache, :mod:`hbexu.cache`: every worker settles the subject once, as a first run does).
 
     Returns
     -------
@@ -31,18 +32,29 @@ def sweep_benchmark(workers: Sequence[int] = (1, 2), cases: int = 8, end_time_s:
         ``mean_case_wall_time_s`` (one case in its worker: build, solve, post-processing, s).
     """
     import json
+    import os
 
+    from hbexu.cache import CACHE_DIR_VARIABLE
     from hbexu.study.executors import dask_executor
     from hbexu.study.runner import run_study
     from hbexu.study.store import case_path
 
     study = speed_study(cases, end_time_s)
     rows = []
+    previous = os.environ.get(CACHE_DIR_VARIABLE)
     for count in workers:
         started = time.perf_counter()
-        with dask_executor(workers=count) as executor, tempfile.TemporaryDirectory() as directory:
-            startup = time.perf_counter() - started
-            summary = run_study(study, directory, executor)
+        with tempfile.TemporaryDirectory() as cache, tempfile.TemporaryDirectory() as directory:
+            os.environ[CACHE_DIR_VARIABLE] = cache  # the workers inherit it when they start
+            try:
+                with dask_executor(workers=count) as executor:
+                    startup = time.perf_counter() - started
+                    summary = run_study(study, directory, executor)
+            finally:
+                if previous is None:
+                    os.environ.pop(CACHE_DIR_VARIABLE, None)
+                else:
+                    os.environ[CACHE_DIR_VARIABLE] = previous
             case_times = [json.loads(case_path(directory, c.case_id).read_text())["case_wall_time_s"]
                           for c in study.cases]
         rows.append({"workers": count, "cases": len(study.cases), "startup_s": startup,

@@ -1,0 +1,143 @@
+"""A disk cache of computed arrays across processes (today: the settled stances, :mod:`hbexu.scenarios.settling`).
+
+Crash codes keep a pre-simulated (positioned) model as a file and start every run from it; hbexu does the
+same with the settling run: its result is stored under a key of everything it was computed from, and a later
+process with the same key reads it instead of settling again (0.45 s for the paper's subject). The key holds
+the inputs, the module constants the caller names, and a fingerprint of the code that computed it: every file
+of the installed hbexu package and the versions of Python, numpy, scipy and Exudyn, and the machine type, so a
+changed source file, data table or library computes afresh. What is read back is equal to the last bit to
+what the computation gave (float64 arrays, stored uncompressed).
+
+Where: ``$HBEXU_CACHE_DIR`` if set (set but empty: no cache), else ``$XDG_CACHE_HOME/hbexu`` or
+``~/.cache/hbexu``. The cache only saves time: a folder that cannot be created or written (read-only, full)
+and an unreadable, foreign or damaged entry are warned about (:class:`CacheWarning`) and the value is
+computed; only an ``HBEXU_CACHE_DIR`` that names an existing file is an error (it was set by hand). Delete
+the folder to empty it.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import io
+import os
+import platform
+import sys
+import warnings
+import zipfile
+from functools import lru_cache
+from pathlib import Path
+from types import ModuleType
+from typing import Mapping
+
+import numpy as np
+
+from hbexu.errors import HbexuInputError, HbexuOutputError
+from hbexu.files import atomic_write_bytes
+
+#: the environment variable naming the cache folder (set but empty: no cache)
+CACHE_DIR_VARIABLE = "HBEXU_CACHE_DIR"
+#: the array in every entry holding its full key (an entry whose key differs is someone else's)
+KEY_ENTRY = "cache_key"
+
+
+class CacheWarning(UserWarning):
+    """A cache entry or folder could not be used; the value was computed instead."""
+
+
+def cache_folder() -> Path | None:
+    """The cache folder (not created here), or None when ``$HBEXU_CACHE_DIR`` is set but empty.
+
+    Raises :class:`HbexuInputError` when ``$HBEXU_CACHE_DIR`` names an existing file."""
+    given = os.environ.get(CACHE_DIR_VARIABLE)
+    if given is not None:
+        if not given.strip():
+            return None
+        folder = Path(given).expanduser()
+        if folder.exists() and not folder.is_dir():
+            raise HbexuInputError(f"{CACHE_DIR_VARIABLE}={given!r} is a file, not a folder (set it to a folder, "
+                                  "or to an empty value for no cache)")
+        return folder
+    base = os.environ.get("XDG_CACHE_HOME") or str(Path.home() / ".cache")
+    return Path(base) / "hbexu"
+
+
+@lru_cache(maxsize=1)
+def code_fingerprint() -> str:
+    """SHA-256 of every file of the hbexu package (path and content) and of the versions that compute with it."""
+    import exudyn
+    import scipy
+
+    root = Path(__file__).resolve().parent
+    digest = hashlib.sha256()
+    for path in sorted(p for p in root.rglob("*") if p.is_file() and "__pycache__" not in p.parts):
+        digest.update(path.relative_to(root).as_posix().encode() + b"\0")
+        digest.update(hashlib.sha256(path.read_bytes()).digest())
+    versions = (sys.version, np.__version__, scipy.__version__, exudyn.__version__, platform.machine())
+    digest.update(repr(versions).encode())
+    return digest.hexdigest()
+
+
+def module_constants(*modules: ModuleType) -> str:
+    """The upper-case module constants (numbers, strings, tuples of them) of ``modules``, as text for a key:
+    a script that changes one (``hbexu.connectors.hold.HOLD_STIFFNESS_NM_PER_RAD = ...``) gets a new key."""
+    return repr([(module.__name__, sorted((name, value) for name, value in vars(module).items()
+                                          if name.isupper() and _plain(value)))
+                 for module in modules])
+
+
+def _plain(value: object) -> bool:
+    """A number, a string or a tuple of them (their repr is the same in every process)."""
+    if isinstance(value, tuple):
+        return all(_plain(item) for item in value)
+    return isinstance(value, (bool, int, float, str))
+
+
+def cache_key(kind: str, inputs: str) -> str:
+    """The full key of an entry: its kind, its inputs (as text) and the code fingerprint."""
+    return f"{kind}\n{inputs}\n{code_fingerprint()}"
+
+
+def _entry_path(folder: Path, key: str) -> Path:
+    kind = key.split("\n", 1)[0]
+    return folder / kind / f"{hashlib.sha256(key.encode()).hexdigest()[:40]}.npz"
+
+
+def load_arrays(key: str) -> dict[str, np.ndarray] | None:
+    """The arrays stored under ``key``, or None (no cache, no entry, or an entry that cannot be used: warned)."""
+    folder = cache_folder()
+    if folder is None:
+        return None
+    path = _entry_path(folder, key)
+    if not path.is_file():
+        return None
+    try:
+        with np.load(path, allow_pickle=False) as stored:
+            arrays = {name: stored[name] for name in stored.files}
+    except (OSError, ValueError, EOFError, KeyError, zipfile.BadZipFile) as error:
+        warnings.warn(f"ignored the unreadable cache entry {str(path)!r} ({type(error).__name__}: {error}); "
+                      "computing it again", CacheWarning, stacklevel=2)
+        return None
+    if str(arrays.pop(KEY_ENTRY, "")) != key:
+        warnings.warn(f"ignored the cache entry {str(path)!r}: it was stored for another key; computing it again",
+                      CacheWarning, stacklevel=2)
+        return None
+    return arrays
+
+
+def store_arrays(key: str, arrays: Mapping[str, np.ndarray]) -> Path | None:
+    """Store ``arrays`` under ``key`` (atomically: a reader sees a whole entry or none); returns the entry's
+    path, or None when there is no cache or it cannot be written (warned)."""
+    folder = cache_folder()
+    if folder is None:
+        return None
+    path = _entry_path(folder, key)
+    buffer = io.BytesIO()
+    np.savez(buffer, **{KEY_ENTRY: np.array(key)}, **arrays)
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        atomic_write_bytes(path, buffer.getvalue())
+    except (OSError, HbexuOutputError) as error:
+        warnings.warn(f"cannot write the cache entry {str(path)!r} ({error}); going on without it",
+                      CacheWarning, stacklevel=2)
+        return None
+    return path

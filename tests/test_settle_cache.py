@@ -1,0 +1,166 @@
+"""The disk cache of settled stances (hbexu.cache): read back equal to the last bit, in another process too;
+a new key for new inputs, constants or code; damaged, foreign and unwritable entries warned about and
+computed, never used."""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import hbexu.connectors.hold
+import hbexu.scenarios.settling as settling
+from disk import fill, tmpfs
+from hbexu.cache import CACHE_DIR_VARIABLE, CacheWarning, cache_key
+from hbexu.errors import HbexuInputError
+from hbexu.scenarios.pedestrian_van import ImpactConfig
+
+CONFIG = ImpactConfig()
+ARGUMENTS = (CONFIG.pedestrian.stature_m, CONFIG.pedestrian.mass_kg, CONFIG.pedestrian.stance, CONFIG.formulation,
+             CONFIG.solver.solver, CONFIG.solver.time_step_s, CONFIG.contact.friction_shoe_road,
+             CONFIG.contact.restitution_foot_road, CONFIG.contact.friction_regularisation_m_s)
+
+
+def same_stance(a: settling.SettledStance, b: settling.SettledStance) -> bool:
+    """Every field equal to the last bit, in the same order."""
+    return (list(a.poses) == list(b.poses)
+            and all(np.array_equal(a.poses[n].position_m, b.poses[n].position_m)
+                    and np.array_equal(a.poses[n].rotation, b.poses[n].rotation) for n in a.poses)
+            and list(a.contact_data.items()) == list(b.contact_data.items())
+            and (a.settling_time_s, a.road_force_N, a.weight_N, a.max_speed_m_s)
+            == (b.settling_time_s, b.road_force_N, b.weight_N, b.max_speed_m_s)
+            and np.array_equal(a.support_rest.position_m, b.support_rest.position_m)
+            and np.array_equal(a.support_rest.rotation, b.support_rest.rotation))
+
+
+@pytest.fixture(scope="module")
+def settled():
+    """The validation subject's stance, settled by the real run."""
+    return settling._settle_run(*ARGUMENTS)
+
+
+@pytest.fixture
+def runs(monkeypatch, settled):
+    """Count the settling runs; each returns the real stance at once."""
+    calls = []
+    monkeypatch.setattr(settling, "_settle_run", lambda *arguments: (calls.append(arguments), settled)[1])
+    settling.settle.cache_clear()  # the in-process cache would answer first
+    yield calls
+    settling.settle.cache_clear()
+
+
+def entries(folder):
+    return sorted(folder.rglob("*.npz"))
+
+
+def test_a_stored_stance_is_read_back_bit_for_bit_in_another_process(tmp_path, monkeypatch, settled):
+    monkeypatch.setenv(CACHE_DIR_VARIABLE, str(tmp_path))
+    settling.settle.cache_clear()
+    try:
+        first = settling.settle(*ARGUMENTS)  # the real run, stored
+    finally:
+        settling.settle.cache_clear()
+    assert same_stance(first, settled)
+    assert len(entries(tmp_path)) == 1
+    # a new process may not settle: it reads the entry (the key is the same in every process)
+    script = ("import sys, numpy as np\n"
+              "import hbexu.scenarios.settling as s\n"
+              "from test_settle_cache import ARGUMENTS\n"
+              "def refuse(*a): raise SystemExit('settled again: the cache was not used')\n"
+              "s._settle_run = refuse\n"
+              "st = s.settle(*ARGUMENTS)\n"
+              "np.save(sys.argv[1], np.array([p.position_m for p in st.poses.values()]))\n")
+    out = tmp_path / "positions.npy"
+    done = subprocess.run([sys.executable, "-c", script, str(out)], capture_output=True, text=True,
+                          env={**os.environ, CACHE_DIR_VARIABLE: str(tmp_path), "PYTHONPATH": str(Path(__file__).parent)})
+    assert done.returncode == 0, done.stderr
+    assert np.array_equal(np.load(out), np.array([p.position_m for p in settled.poses.values()]))
+
+
+def test_new_inputs_or_constants_are_new_keys(tmp_path, monkeypatch, runs):
+    monkeypatch.setenv(CACHE_DIR_VARIABLE, str(tmp_path))
+    settling.settle(*ARGUMENTS)
+    settling.settle.cache_clear()
+    settling.settle(*ARGUMENTS)
+    assert len(runs) == 1 and len(entries(tmp_path)) == 1  # the second came from disk
+    settling.settle(1.6, *ARGUMENTS[1:])
+    monkeypatch.setattr(hbexu.connectors.hold, "HOLD_STIFFNESS_NM_PER_RAD", 2.0e4)  # as a script would change it
+    settling.settle.cache_clear()
+    settling.settle(*ARGUMENTS)
+    assert len(runs) == 3 and len(entries(tmp_path)) == 3
+
+
+def test_the_key_holds_the_code_fingerprint(monkeypatch):
+    import hbexu.cache
+
+    key = cache_key("settled-stance", "inputs")
+    hbexu.cache.code_fingerprint.cache_clear()
+    monkeypatch.setattr(hbexu.cache.np, "__version__", "0.0-other")
+    try:
+        assert cache_key("settled-stance", "inputs") != key
+    finally:
+        hbexu.cache.code_fingerprint.cache_clear()
+
+
+@pytest.mark.parametrize("damage", ["garbage", "truncated", "other key", "not finite", "array missing", "shapes"])
+def test_a_damaged_or_foreign_entry_is_warned_about_and_replaced(tmp_path, monkeypatch, runs, settled, damage):
+    monkeypatch.setenv(CACHE_DIR_VARIABLE, str(tmp_path))
+    settling.settle(*ARGUMENTS)
+    settling.settle.cache_clear()
+    (entry,) = entries(tmp_path)
+    data = entry.read_bytes()
+    stored = dict(np.load(entry))
+    if damage == "garbage":
+        entry.write_bytes(b"\x00not a zip" * 100)
+    elif damage == "truncated":
+        entry.write_bytes(data[: len(data) // 2])
+    else:
+        if damage == "other key":
+            stored["cache_key"] = np.array("settled-stance\nsomething else")
+        elif damage == "not finite":
+            stored["positions_m"][3, 2] = np.nan
+        elif damage == "array missing":
+            del stored["rotations"]
+        else:
+            stored["rotations"] = stored["rotations"][:, :2]
+        np.savez(entry, **stored)
+    with pytest.warns(CacheWarning, match="ignored"):
+        again = settling.settle(*ARGUMENTS)
+    assert len(runs) == 2 and same_stance(again, settled)  # settled again, not read
+    settling.settle.cache_clear()
+    assert same_stance(settling.settle(*ARGUMENTS), settled) and len(runs) == 2  # the entry was replaced
+
+
+def test_no_cache_when_the_folder_variable_is_empty(tmp_path, monkeypatch, runs):
+    monkeypatch.setenv(CACHE_DIR_VARIABLE, "")
+    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path))
+    monkeypatch.setenv("HOME", str(tmp_path))
+    settling.settle(*ARGUMENTS)
+    settling.settle.cache_clear()
+    settling.settle(*ARGUMENTS)
+    assert len(runs) == 2 and not entries(tmp_path)
+
+
+def test_a_file_as_the_cache_folder_is_an_error_naming_it(tmp_path, monkeypatch, runs):
+    file = tmp_path / "a_file"
+    file.write_text("x")
+    monkeypatch.setenv(CACHE_DIR_VARIABLE, str(file))
+    with pytest.raises(HbexuInputError, match=f"{CACHE_DIR_VARIABLE}=.*a_file.* is a file"):
+        settling.settle(*ARGUMENTS)
+
+
+@pytest.mark.parametrize("disk", ["full", "read-only"])
+def test_an_unwritable_cache_is_warned_about_and_the_stance_computed(tmp_path, monkeypatch, runs, settled, disk):
+    with tmpfs(tmp_path / disk, "1m") as folder:
+        if disk == "full":
+            fill(folder)
+        else:
+            subprocess.run(["mount", "-o", "remount,ro", str(folder)], check=True)
+        monkeypatch.setenv(CACHE_DIR_VARIABLE, str(folder / "cache"))
+        with pytest.warns(CacheWarning, match="cannot write the cache entry"):
+            stance = settling.settle(*ARGUMENTS)
+        assert same_stance(stance, settled) and not entries(folder)
