@@ -29,12 +29,36 @@ def yaw_pitch_roll(yaw_rad: float, pitch_rad: float, roll_rad: float) -> NDArray
     return rot_z(yaw_rad) @ rot_y(pitch_rad) @ rot_x(roll_rad)
 
 
+#: the permutation (Levi-Civita) symbol: -_LEVI_CIVITA[i, j, k] v[k] is the cross-product matrix [v]x
+_LEVI_CIVITA = np.zeros((3, 3, 3))
+_LEVI_CIVITA[0, 1, 2] = _LEVI_CIVITA[1, 2, 0] = _LEVI_CIVITA[2, 0, 1] = 1.0
+_LEVI_CIVITA[0, 2, 1] = _LEVI_CIVITA[2, 1, 0] = _LEVI_CIVITA[1, 0, 2] = -1.0
+
+
 def rotation_vector_to_matrix(rotation_vector_rad: ArrayLike) -> NDArray[np.float64]:
     """Rotation matrix of a rotation vector (unit axis times angle, rad): (3,) -> (3, 3), or a stack (n, 3) ->
-    (n, 3, 3)."""
-    from scipy.spatial.transform import Rotation  # scipy's import costs 0.3 s: only when needed
+    (n, 3, 3).
 
-    return Rotation.from_rotvec(np.array(rotation_vector_rad, dtype=float)).as_matrix()  # scipy needs a writable copy
+    Rodrigues' formula R = cos(t) I + sin(t) [k]x + (1 - cos(t)) k k^T with t = |v|, k = v / t (R = I at
+    t = 0), in numpy (scipy's Rotation would import scipy.spatial, 0.2 s; the tests compare the two)."""
+    v = np.asarray(rotation_vector_rad, dtype=float)
+    stack = v.reshape(-1, 3)
+    angle = np.sqrt(np.einsum("ni,ni->n", stack, stack))
+    axis = stack / np.where(angle > 0.0, angle, 1.0)[:, None]
+    cos, sin = np.cos(angle)[:, None, None], np.sin(angle)[:, None, None]
+    cross = np.einsum("ijk,nk->nij", -_LEVI_CIVITA, axis)  # [k]x: its product with u is k x u
+    matrix = cos * np.eye(3) + sin * cross + (1.0 - cos) * (axis[:, :, None] * axis[:, None, :])
+    return matrix.reshape(v.shape[:-1] + (3, 3))
+
+
+def euler_parameters_to_matrix(parameters: ArrayLike) -> NDArray[np.float64]:
+    """Rotation matrices of Euler parameters (e0 the scalar part; normalised here): (n, 4) -> (n, 3, 3)."""
+    e = np.asarray(parameters, dtype=float)
+    e0, e1, e2, e3 = (e / np.linalg.norm(e, axis=-1, keepdims=True)).T
+    return np.stack([
+        np.stack([e0 * e0 + e1 * e1 - e2 * e2 - e3 * e3, 2 * (e1 * e2 - e0 * e3), 2 * (e1 * e3 + e0 * e2)], -1),
+        np.stack([2 * (e1 * e2 + e0 * e3), e0 * e0 - e1 * e1 + e2 * e2 - e3 * e3, 2 * (e2 * e3 - e0 * e1)], -1),
+        np.stack([2 * (e1 * e3 - e0 * e2), 2 * (e2 * e3 + e0 * e1), e0 * e0 - e1 * e1 - e2 * e2 + e3 * e3], -1)], -2)
 
 
 def matrix_to_rotation_vector(rotation: ArrayLike) -> NDArray[np.float64]:

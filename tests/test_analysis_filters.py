@@ -80,6 +80,27 @@ def test_filter_equals_filtfilt_with_odd_padding(cfc, interval_s):
     assert np.max(np.abs(default[:20] - got[:20])) > 1e-6
 
 
+@pytest.mark.parametrize("cfc", STANDARD_CFC_CLASSES)
+@pytest.mark.parametrize("interval_s", [1e-4, 1e-5])
+def test_the_blocked_section_equals_lfilter(cfc, interval_s):
+    """The 2-pole section in numpy (blocks and a scan over them) against scipy.signal.lfilter with the same
+    initial state, for records shorter than, equal to, one more than and many times a block. At J211's 10 kHz
+    it agrees to 1e-13 of the signal; 10 x oversampled (CFC 60 at 100 kHz: poles within 0.6 % of 1) to 1e-11
+    (lfilter's own rounding there is 2e-13 against long-double arithmetic, the blocked section's 2e-12)."""
+    from hbexu.analysis.filters import _BLOCK_SAMPLES, _second_order_section, _steady_state
+
+    b, a = cfc_coefficients(cfc, interval_s).as_transfer_function()
+    np.testing.assert_allclose(_steady_state(b, a), signal.lfilter_zi(b, a), rtol=1e-13)
+    rng = np.random.default_rng(cfc)
+    tolerance = 1e-13 if interval_s == 1e-4 else 1e-11
+    for length in (1, 2, _BLOCK_SAMPLES - 1, _BLOCK_SAMPLES, _BLOCK_SAMPLES + 1, 1000, 33301):
+        x = 100.0 * rng.standard_normal(length).cumsum() + 50.0
+        state = signal.lfilter_zi(b, a) * x[0] + rng.standard_normal(2)
+        expected = signal.lfilter(b, a, x, zi=state)[0]
+        np.testing.assert_allclose(_second_order_section(b, a, x, state), expected, rtol=0,
+                                   atol=tolerance * np.abs(x).max(), err_msg=f"{length} samples")
+
+
 def test_short_record_reflects_all_it_has():
     x = np.random.default_rng(1).standard_normal(50)
     b, a = signal.butter(2, SAE_J211_K * 180, fs=1e4)

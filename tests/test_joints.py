@@ -144,3 +144,25 @@ def test_the_rotation_vector_of_a_stack_of_matrices_at_every_angle():
     assert got.shape == (2000, 3)
     np.testing.assert_allclose(got, vectors, atol=1e-9)
     np.testing.assert_allclose(matrix_to_rotation_vector(matrices[5]), vectors[5], atol=1e-12)
+
+
+def test_rotation_matrices_of_rotation_vectors_and_euler_parameters_equal_scipys():
+    """hbexu's numpy Rodrigues formula and Euler-parameter matrix against scipy's Rotation (the reference
+    implementation), at zero, tiny, moderate, near-pi and beyond-pi angles; single vectors keep their shape."""
+    from scipy.spatial.transform import Rotation
+
+    from hbexu.rotations import euler_parameters_to_matrix
+
+    rng = np.random.default_rng(11)
+    axes = rng.normal(size=(600, 3))
+    axes /= np.linalg.norm(axes, axis=1)[:, None]
+    angles = np.concatenate([[0.0, 1e-300, 1e-12, 1e-8, np.pi - 1e-9, np.pi, 4.0, 12.0], rng.uniform(0, np.pi, 592)])
+    vectors = axes * angles[:, None]
+    got = rotation_vector_to_matrix(vectors)
+    np.testing.assert_allclose(got, Rotation.from_rotvec(vectors).as_matrix(), rtol=0, atol=5e-15)
+    np.testing.assert_allclose(got @ got.transpose(0, 2, 1), np.broadcast_to(np.eye(3), got.shape), atol=5e-15)
+    assert rotation_vector_to_matrix(vectors[9]).shape == (3, 3)
+    np.testing.assert_array_equal(rotation_vector_to_matrix(np.zeros(3)), np.eye(3))
+    parameters = rng.normal(size=(600, 4)) * rng.uniform(0.1, 10, (600, 1))  # not normalised
+    expected = Rotation.from_quat(np.column_stack([parameters[:, 1:], parameters[:, 0]])).as_matrix()
+    np.testing.assert_allclose(euler_parameters_to_matrix(parameters), expected, rtol=0, atol=5e-15)

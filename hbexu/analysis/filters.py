@@ -19,6 +19,7 @@ from __future__ import annotations
 import math
 import warnings
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -152,6 +153,87 @@ def cfc_startup_padlen(sample_interval_s: float) -> int:
     return max(100, round(0.01 / interval_s))
 
 
+#: samples per block of :func:`_second_order_section` (a block costs L^2 products per sample column, the
+#: recursion over the blocks log2(N / L) steps)
+_BLOCK_SAMPLES = 32
+
+
+def _second_order_section(b: np.ndarray, a: np.ndarray, x: np.ndarray, state: np.ndarray) -> np.ndarray:
+    """``scipy.signal.lfilter(b, a, x, zi=state)[0]`` of a 2-pole section (``a[0] = 1``) for one signal x (N,)
+    and its initial state (2,), in numpy (scipy.signal takes 0.6 s to import, more than a simulation's
+    filtering).
+
+    Direct form II transposed, as lfilter runs it, is the state space s[n+1] = A s[n] + B x[n],
+    y[n] = s[n][0] + b0 x[n] with A = [[-a1, 1], [-a2, 0]] and B = (b1 - a1 b0, b2 - a2 b0). Cut into blocks
+    of L samples, a block's output is its zero-state response (the impulse response's Toeplitz matrix times
+    its samples) plus the response to its initial state; the initial states follow block to block,
+    S[k+1] = A^L S[k] + R[k], a recursion that a prefix scan solves in log2(N / L) vectorised steps. Exact in
+    exact arithmetic; in floating point it agrees with lfilter to rounding (tests)."""
+    toeplitz, from_state, to_state, across, to_modal = _block_matrices(tuple(float(v) for v in b), float(a[1]),
+                                                                      float(a[2]), _BLOCK_SAMPLES)
+    block, length = len(toeplitz), len(x)
+    count = -(-length // block)
+    samples = np.zeros(count * block)
+    samples[:length] = x
+    samples = samples.reshape(count, block).T  # (L, blocks): block k in column k
+    # the state after each block: T[k] = A^L T[k-1] + R[k], T[-1] = the initial state (an inclusive scan)
+    start = to_modal @ state
+    after = to_state @ samples
+    after[:, 0] += across @ start
+    step, jump = across, 1
+    while jump < count:
+        after[:, jump:] += step @ after[:, :-jump]
+        step, jump = step @ step, 2 * jump
+    before = np.concatenate([start[:, None], after[:, :-1]], axis=1)
+    return (toeplitz @ samples + from_state @ before).T.reshape(-1)[:length]
+
+
+@lru_cache(maxsize=64)
+def _block_matrices(b: tuple[float, float, float], a1: float, a2: float,
+                    block: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """The matrices of :func:`_second_order_section` for blocks of ``block`` samples, in the modal coordinates
+    z = V^-1 s of the state: the impulse response's Toeplitz matrix (L, L), the block's initial state's effect
+    on each output (L, 2), each input's effect on the block's final state (2, L), the state's own advance over
+    a block (2, 2) and V^-1.
+
+    In the direct form's own coordinates A = [[-a1, 1], [-a2, 0]] is far from normal (its powers grow to 30
+    for CFC 60 sampled at 100 kHz, and with them the rounding); for complex poles r e^(+-i phi) the modal form
+    r [[cos phi, sin phi], [-sin phi, cos phi]] has powers of norm r^j <= 1."""
+    b0, b1, b2 = b
+    system = np.array([[-a1, 1.0], [-a2, 0.0]])
+    values, vectors = np.linalg.eig(system)
+    if abs(values[0].imag) > 0:
+        vector = vectors[:, int(np.argmax(values.imag))]
+        vector = vector * np.exp(-0.5j * np.angle(vector @ vector))  # real and imaginary parts orthogonal
+        basis = np.column_stack([vector.real, vector.imag])
+    else:  # real poles (not a CFC filter's): the direct form
+        basis = np.eye(2)
+    to_modal = np.linalg.inv(basis)
+    modal = to_modal @ system @ basis
+    powers = [np.eye(2)]  # M^0 .. M^L
+    for _ in range(block):
+        powers.append(modal @ powers[-1])
+    inflow = to_modal @ np.array([b1 - a1 * b0, b2 - a2 * b0])
+    output = basis[0]  # y = (V z)[0] + b0 x
+    # impulse response h[0] = b0, h[m] = C M^(m-1) B
+    impulse = np.concatenate([[b0], [output @ powers[m - 1] @ inflow for m in range(1, block)]])
+    lag = np.arange(block)[:, None] - np.arange(block)[None, :]
+    toeplitz = np.where(lag >= 0, impulse[np.maximum(lag, 0)], 0.0)
+    from_state = np.array([output @ powers[j] for j in range(block)])
+    to_state = np.stack([powers[block - 1 - i] @ inflow for i in range(block)], axis=1)
+    for matrix in (toeplitz, from_state, to_state, powers[block], to_modal):
+        matrix.setflags(write=False)
+    return toeplitz, from_state, to_state, powers[block], to_modal
+
+
+def _steady_state(b: np.ndarray, a: np.ndarray) -> np.ndarray:
+    """The state of :func:`_second_order_section` under a constant input of 1 (``scipy.signal.lfilter_zi``):
+    s = A s + B."""
+    b0, b1, b2 = (float(v) for v in b)
+    a1, a2 = float(a[1]), float(a[2])
+    return np.linalg.solve(np.array([[1.0 + a1, -1.0], [a2, 1.0]]), np.array([b1 - a1 * b0, b2 - a2 * b0]))
+
+
 def _point_reflect(x: np.ndarray, padlen: int) -> np.ndarray:
     """Extend x (along axis 0) by `padlen` samples mirrored through each end point."""
     head = 2.0 * x[0] - x[padlen:0:-1]
@@ -197,8 +279,6 @@ def cfc_filter_values(
     ``scipy.signal.filtfilt(b, a, x, padtype="odd", padlen=padlen)`` does.
     A constant signal passes unchanged.
     """
-    from scipy.signal import lfilter, lfilter_zi  # heavy import only when filtering
-
     x = np.array(values, dtype=float)
     if x.ndim not in (1, 2) or x.shape[0] < 2:
         raise HbexuInputError(f"values must have shape (N,) or (N, M) with N >= 2, got {x.shape}")
@@ -224,14 +304,14 @@ def cfc_filter_values(
         )
 
     b, a = coefficients.as_transfer_function()
-    zi = lfilter_zi(b, a)
-    zi = zi.reshape((-1,) + (1,) * (x.ndim - 1))
+    zi = _steady_state(b, a)
     padded = _point_reflect(x, pad) if pad > 0 else x
-    forward, _ = lfilter(b, a, padded, axis=0, zi=zi * padded[0])
-    reverse = forward[::-1]
-    backward, _ = lfilter(b, a, reverse, axis=0, zi=zi * reverse[0])
-    filtered = backward[::-1]
-    return np.ascontiguousarray(filtered[pad : pad + x.shape[0]])
+    columns = padded.reshape(padded.shape[0], -1)
+    filtered = np.empty_like(columns)
+    for j in range(columns.shape[1]):  # column by column: a component's result does not depend on the others
+        forward = _second_order_section(b, a, columns[:, j], zi * columns[0, j])
+        filtered[:, j] = _second_order_section(b, a, forward[::-1], zi * forward[-1])[::-1]
+    return np.ascontiguousarray(filtered.reshape(padded.shape)[pad : pad + x.shape[0]])
 
 
 def cfc_filter(channel: Channel, cfc: float, *, k: float = SAE_J211_K) -> Channel:

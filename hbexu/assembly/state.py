@@ -9,7 +9,7 @@ import numpy as np
 from hbexu.assembly.model import HumanModel
 from hbexu.bodies.pose import SegmentPose
 from hbexu.kinematics import body_height_range_m
-from hbexu.rotations import matrix_to_rotation_vector, rotation_vector_to_matrix
+from hbexu.rotations import euler_parameters_to_matrix, matrix_to_rotation_vector, rotation_vector_to_matrix
 
 CONFIGURATIONS = ("initial", "current")
 
@@ -105,10 +105,7 @@ def rigid_node_poses(coordinates: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Positions (n, 3) and rotation matrices (n, 3, 3) of rigid-body nodes from their total coordinates
     (reference + Exudyn's coordinates), (n, 6) for rotation-vector Lie-group nodes, (n, 7) for Euler-parameter
     nodes (normalised here)."""
-    from scipy.spatial.transform import Rotation
-
     q = np.asarray(coordinates, dtype=float)
     if q.shape[1] == 6:
         return q[:, :3], rotation_vector_to_matrix(q[:, 3:])
-    e = q[:, 3:] / np.linalg.norm(q[:, 3:], axis=1)[:, None]
-    return q[:, :3], Rotation.from_quat(np.column_stack([e[:, 1:], e[:, 0]])).as_matrix()
+    return q[:, :3], euler_parameters_to_matrix(q[:, 3:])

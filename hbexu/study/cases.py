@@ -11,11 +11,11 @@ import traceback
 from typing import Any, Mapping
 
 def warm_up() -> str:
-    """Import the simulation stack (Exudyn, hbexu's scenario and analysis, scipy's signal package that the CFC
-    filter imports on first use: 0.7 s, which the first case of every worker would pay otherwise); returns
-    hbexu's version."""
+    """Import the simulation stack (Exudyn, hbexu's scenario and analysis, scipy's optimize package that the
+    contact-law fits import on first use: 0.3 s, which the first case of every worker would pay otherwise);
+    returns hbexu's version."""
     import exudyn  # noqa: F401
-    import scipy.signal  # noqa: F401
+    import scipy.optimize  # noqa: F401
 
     import hbexu.scenarios.impact  # noqa: F401
     from hbexu import __version__
