@@ -29,12 +29,6 @@ def yaw_pitch_roll(yaw_rad: float, pitch_rad: float, roll_rad: float) -> NDArray
     return rot_z(yaw_rad) @ rot_y(pitch_rad) @ rot_x(roll_rad)
 
 
-#: the permutation (Levi-Civita) symbol: -_LEVI_CIVITA[i, j, k] v[k] is the cross-product matrix [v]x
-_LEVI_CIVITA = np.zeros((3, 3, 3))
-_LEVI_CIVITA[0, 1, 2] = _LEVI_CIVITA[1, 2, 0] = _LEVI_CIVITA[2, 0, 1] = 1.0
-_LEVI_CIVITA[0, 2, 1] = _LEVI_CIVITA[2, 1, 0] = _LEVI_CIVITA[1, 0, 2] = -1.0
-
-
 def rotation_vector_to_matrix(rotation_vector_rad: ArrayLike) -> NDArray[np.float64]:
     """Rotation matrix of a rotation vector (unit axis times angle, rad): (3,) -> (3, 3), or a stack (n, 3) ->
     (n, 3, 3).
@@ -45,9 +39,17 @@ def rotation_vector_to_matrix(rotation_vector_rad: ArrayLike) -> NDArray[np.floa
     stack = v.reshape(-1, 3)
     angle = np.sqrt(np.einsum("ni,ni->n", stack, stack))
     axis = stack / np.where(angle > 0.0, angle, 1.0)[:, None]
-    cos, sin = np.cos(angle)[:, None, None], np.sin(angle)[:, None, None]
-    cross = np.einsum("ijk,nk->nij", -_LEVI_CIVITA, axis)  # [k]x: its product with u is k x u
-    matrix = cos * np.eye(3) + sin * cross + (1.0 - cos) * (axis[:, :, None] * axis[:, None, :])
+    cos, sin = np.cos(angle), np.sin(angle)
+    matrix = axis[:, :, None] * ((1.0 - cos)[:, None] * axis)[:, None, :]
+    x, y, z = (sin[:, None] * axis).T
+    for i in range(3):
+        matrix[:, i, i] += cos
+    matrix[:, 0, 1] -= z
+    matrix[:, 1, 0] += z
+    matrix[:, 0, 2] += y
+    matrix[:, 2, 0] -= y
+    matrix[:, 1, 2] -= x
+    matrix[:, 2, 1] += x
     return matrix.reshape(v.shape[:-1] + (3, 3))
 
 

@@ -14,6 +14,9 @@ from numpy.typing import ArrayLike, NDArray
 from hbexu.errors import HbexuInputError
 
 VIEW_NAMES: tuple[str, ...] = ("front", "side", "iso", "top")
+#: how the cameras of a series of stills frame them (:mod:`hbexu.render.key_frames`): one fixed camera for
+#: all, or each following the body at one shared image scale
+FRAMINGS: tuple[str, ...] = ("fixed", "follow")
 ISO_AZIMUTH_DEG = -35.0
 ISO_ELEVATION_DEG = 20.0
 

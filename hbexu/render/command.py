@@ -7,8 +7,7 @@ import argparse
 from typing import Any
 
 from hbexu.arguments import add_allow_failed_option, finite_float, positive_int
-from hbexu.render.camera import VIEW_NAMES
-from hbexu.render.key_frames import FRAMINGS
+from hbexu.render.camera import FRAMINGS, VIEW_NAMES
 from hbexu.render.renderer import BACKENDS
 
 DEFAULT_WIDTH, DEFAULT_HEIGHT = 1024, 768

@@ -23,7 +23,7 @@ from numpy.typing import ArrayLike, NDArray
 from hbexu.errors import HbexuInputError
 from hbexu.geometry.graphics import Palette
 from hbexu.geometry.vehicle_graphics import VehiclePalette
-from hbexu.render.camera import Camera, fit_camera
+from hbexu.render.camera import FRAMINGS, Camera, fit_camera
 from hbexu.render.motion import Motion, load_motion
 from hbexu.render.renderer import OffscreenRenderer
 from hbexu.render.overlay import time_label
@@ -32,7 +32,6 @@ from hbexu.subject import Subject
 from hbexu.vehicles.catalog import SEED_VEHICLE
 
 KEY_FRAMES_INFO = "key_frames.json"
-FRAMINGS: tuple[str, ...] = ("fixed", "follow")
 
 
 def key_frame_name(time_s: float, view: str) -> str:

@@ -8,14 +8,17 @@ document (Jinja2 templates in ``hbexu/report/templates``) -> the PDF, that docum
 >>> files = write_report(build_report("out/pedestrian-van"), "out/pedestrian-van")  # doctest: +SKIP
 """
 
-from hbexu.report.blocks import Figure, Paragraph, Section, Table, Value
-from hbexu.report.build import HTML_FILE, PDF_FILE, Report, ReportFiles, build_report, make_figures, write_report
-from hbexu.report.command import add_report_command
-from hbexu.report.data import KeyInstant, ReportData, load_report_data
-from hbexu.report.sections import SECTIONS, build_sections
+from hbexu.lazy import lazy_attributes
 
-__all__ = [
-    "Figure", "HTML_FILE", "KeyInstant", "PDF_FILE", "Paragraph", "Report", "ReportData", "ReportFiles", "SECTIONS",
-    "Section", "Table", "Value", "add_report_command", "build_report", "build_sections", "load_report_data",
-    "make_figures", "write_report",
-]
+#: each public name and the module that holds it, imported on first use (:mod:`hbexu.lazy`)
+_SOURCES = {
+    "Figure": "hbexu.report.blocks", "HTML_FILE": "hbexu.report.build", "KeyInstant": "hbexu.report.data",
+    "PDF_FILE": "hbexu.report.build", "Paragraph": "hbexu.report.blocks", "Report": "hbexu.report.build",
+    "ReportData": "hbexu.report.data", "ReportFiles": "hbexu.report.build", "SECTIONS": "hbexu.report.sections",
+    "Section": "hbexu.report.blocks", "Table": "hbexu.report.blocks", "Value": "hbexu.report.blocks",
+    "add_report_command": "hbexu.report.command", "build_report": "hbexu.report.build",
+    "build_sections": "hbexu.report.sections", "load_report_data": "hbexu.report.data",
+    "make_figures": "hbexu.report.build", "write_report": "hbexu.report.build",
+}
+__all__ = sorted(_SOURCES)
+__getattr__, __dir__ = lazy_attributes(__name__, _SOURCES)

@@ -6,16 +6,18 @@ Data flow: study file -> :class:`Study` (validated cases, each a complete config
 (for :mod:`hbexu.report`, which shows it as a section).
 """
 
-from hbexu.study.cases import run_pedestrian_van_case
-from hbexu.study.definition import Case, Parameter, Range, Study, case_id, load_study, study_from_mapping
-from hbexu.study.executors import dask_executor
-from hbexu.study.report import study_report, write_study_report
-from hbexu.study.runner import CaseEvent, StudySummary, run_study
-from hbexu.study.table import study_table
-from hbexu.study_record import StudyOverview, StudyTable, read_table_csv, study_overview
+from hbexu.lazy import lazy_attributes
 
-__all__ = [
-    "Case", "CaseEvent", "Parameter", "Range", "Study", "StudySummary", "StudyTable", "case_id", "dask_executor",
-    "load_study", "read_table_csv", "run_pedestrian_van_case", "run_study", "study_from_mapping", "study_report",
-    "study_overview", "study_table", "write_study_report", "StudyOverview",
-]
+#: each public name and the module that holds it, imported on first use (:mod:`hbexu.lazy`)
+_SOURCES = {
+    "Case": "hbexu.study.definition", "CaseEvent": "hbexu.study.runner", "Parameter": "hbexu.study.definition",
+    "Range": "hbexu.study.definition", "Study": "hbexu.study.definition", "StudyOverview": "hbexu.study_record",
+    "StudySummary": "hbexu.study.runner", "StudyTable": "hbexu.study_record", "case_id": "hbexu.study.definition",
+    "dask_executor": "hbexu.study.executors", "load_study": "hbexu.study.definition",
+    "read_table_csv": "hbexu.study_record", "run_pedestrian_van_case": "hbexu.study.cases",
+    "run_study": "hbexu.study.runner", "study_from_mapping": "hbexu.study.definition",
+    "study_overview": "hbexu.study_record", "study_report": "hbexu.study.report", "study_table": "hbexu.study.table",
+    "write_study_report": "hbexu.study.report",
+}
+__all__ = sorted(_SOURCES)
+__getattr__, __dir__ = lazy_attributes(__name__, _SOURCES)
