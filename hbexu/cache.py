@@ -1,8 +1,11 @@
-"""A disk cache of computed arrays across processes (today: the settled stances, :mod:`hbexu.scenarios.settling`).
+"""A disk cache of computed arrays across processes: the settled stances (:mod:`hbexu.scenarios.settling`) and
+the contact-law fits (:mod:`hbexu.contact.laws`).
 
 Crash codes keep a pre-simulated (positioned) model as a file and start every run from it; hbexu does the
 same with the settling run: its result is stored under a key of everything it was computed from, and a later
-process with the same key reads it instead of settling again (0.45 s for the paper's subject). The key holds
+process with the same key reads it instead of settling again (0.45 s for the paper's subject). The layer fits
+of the contact laws are kept the same way (a process that finds them all does not import scipy.optimize,
+0.3 s). The key holds
 the inputs, the module constants the caller names, and a fingerprint of the code that computed it: every file
 of the installed hbexu package and the versions of Python, numpy, scipy and Exudyn, and the machine type, so a
 changed source file, data table or library computes afresh. What is read back is equal to the last bit to
@@ -27,7 +30,7 @@ import zipfile
 from functools import lru_cache
 from pathlib import Path
 from types import ModuleType
-from typing import Mapping
+from typing import Callable, Mapping, TypeVar
 
 import numpy as np
 
@@ -38,6 +41,9 @@ from hbexu.files import atomic_write_bytes
 CACHE_DIR_VARIABLE = "HBEXU_CACHE_DIR"
 #: the array in every entry holding its full key (an entry whose key differs is someone else's)
 KEY_ENTRY = "cache_key"
+
+
+T = TypeVar("T")
 
 
 class CacheWarning(UserWarning):
@@ -141,3 +147,22 @@ def store_arrays(key: str, arrays: Mapping[str, np.ndarray]) -> Path | None:
                       CacheWarning, stacklevel=2)
         return None
     return path
+
+
+def cached(kind: str, inputs: str, compute: Callable[[], T], to_arrays: Callable[[T], Mapping[str, np.ndarray]],
+           from_arrays: Callable[[Mapping[str, np.ndarray]], T]) -> T:
+    """The value stored under ``kind`` and ``inputs`` (see :func:`cache_key`), or ``compute()``, stored.
+
+    ``from_arrays`` raises KeyError or ValueError for arrays that do not make a value: such an entry is warned
+    about and computed again."""
+    key = cache_key(kind, inputs)
+    stored = load_arrays(key)
+    if stored is not None:
+        try:
+            return from_arrays(stored)
+        except (KeyError, ValueError) as error:
+            warnings.warn(f"ignored a damaged {kind} cache entry ({error}); computing it again", CacheWarning,
+                          stacklevel=2)
+    value = compute()
+    store_arrays(key, to_arrays(value))
+    return value

@@ -19,9 +19,10 @@ coefficient (tests).
 
 from __future__ import annotations
 
+import sys
 from dataclasses import dataclass
 from functools import lru_cache
-from typing import Sequence
+from typing import Mapping, Sequence
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -257,8 +258,33 @@ def contact_law(sides: Sequence[LoadingCurve], restitution: float, friction: flo
     return ContactLaw(curve, layers, float(restitution), float(friction), error)
 
 
+#: the kind of the contact-law fits' disk cache entries (:mod:`hbexu.cache`)
+FIT_CACHE_KIND = "contact-law-fit"
+
+
 @lru_cache(maxsize=4096)
 def _fit_of_values(penetration_m: bytes, force_N: bytes, max_layers: int) -> tuple[tuple[Layer, ...], float]:
     """:func:`fit_layers` of the curve with these values (float64 bytes): curves of equal values share one fit
-    (a left and a right segment, the same sides under another restitution or friction: half the fits)."""
-    return fit_layers(LoadingCurve("", np.frombuffer(penetration_m), np.frombuffer(force_N)), max_layers)
+    (a left and a right segment, the same sides under another restitution or friction: half the fits). Kept on
+    disk too (:mod:`hbexu.cache`): a process whose fits are all stored does not import scipy.optimize (0.3 s)."""
+    from hbexu import cache
+
+    inputs = repr((penetration_m.hex(), force_N.hex(), max_layers)) + cache.module_constants(sys.modules[__name__])
+    return cache.cached(FIT_CACHE_KIND, inputs, lambda: fit_layers(
+        LoadingCurve("", np.frombuffer(penetration_m), np.frombuffer(force_N)), max_layers), _fit_arrays, _fit_from_arrays)
+
+
+def _fit_arrays(fit: tuple[tuple[Layer, ...], float]) -> dict[str, np.ndarray]:
+    layers, error = fit
+    return {"layers": np.array([(layer.onset_m, layer.stiffness, layer.exponent) for layer in layers], dtype=float),
+            "fit_error": np.array(error, dtype=float)}
+
+
+def _fit_from_arrays(arrays: Mapping[str, np.ndarray]) -> tuple[tuple[Layer, ...], float]:
+    """The fit of :func:`_fit_arrays`; raises ValueError when the arrays do not make one."""
+    layers, error = arrays["layers"], arrays["fit_error"]
+    if layers.ndim != 2 or layers.shape[1] != 3 or not 1 <= len(layers) <= MAX_LAYERS or error.shape != () \
+            or not (np.isfinite(layers).all() and np.isfinite(error) and error >= 0) \
+            or not ((layers[:, 0] >= 0).all() and (layers[:, 1] > 0).all() and (layers[:, 2] >= 1).all()):
+        raise ValueError("its arrays do not make a contact-law fit (shapes or values)")
+    return tuple(Layer(float(o), float(k), float(n)) for o, k, n in layers), float(error)

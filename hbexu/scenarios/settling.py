@@ -13,7 +13,6 @@ the next process, which reads them back equal to the last bit instead of settlin
 from __future__ import annotations
 
 import sys
-import warnings
 from dataclasses import dataclass
 from functools import lru_cache
 from types import MappingProxyType
@@ -97,18 +96,10 @@ def settle(stature_m: float, mass_kg: float, stance: str, formulation: Formulati
     inputs = (float(stature_m), float(mass_kg), stance, formulation_for(solver, formulation).name, solver,
               float(time_step_s), float(friction_shoe_road), float(restitution_foot_road),
               float(friction_regularisation_m_s))
-    key = cache.cache_key(CACHE_KIND, repr(inputs) + cache.module_constants(*_modules_settling_depends_on()))
-    stored = cache.load_arrays(key)
-    if stored is not None:
-        try:
-            return _stance_from_arrays(stored)
-        except (KeyError, ValueError) as error:
-            warnings.warn(f"ignored a damaged settled-stance cache entry ({error}); settling again",
-                          cache.CacheWarning, stacklevel=2)
-    settled = _settle_run(stature_m, mass_kg, stance, formulation, solver, time_step_s, friction_shoe_road,
-                          restitution_foot_road, friction_regularisation_m_s)
-    cache.store_arrays(key, _stance_arrays(settled))
-    return settled
+    return cache.cached(CACHE_KIND, repr(inputs) + cache.module_constants(*_modules_settling_depends_on()),
+                        lambda: _settle_run(stature_m, mass_kg, stance, formulation, solver, time_step_s,
+                                            friction_shoe_road, restitution_foot_road, friction_regularisation_m_s),
+                        _stance_arrays, _stance_from_arrays)
 
 
 def _modules_settling_depends_on() -> tuple[Any, ...]:

@@ -1,4 +1,4 @@
-"""The disk cache of settled stances (hbexu.cache): read back equal to the last bit, in another process too;
+"""The disk cache (hbexu.cache) of settled stances and contact-law fits: read back equal to the last bit, in another process too;
 a new key for new inputs, constants or code; damaged, foreign and unwritable entries warned about and
 computed, never used."""
 
@@ -53,8 +53,9 @@ def runs(monkeypatch, settled):
     settling.settle.cache_clear()
 
 
-def entries(folder):
-    return sorted(folder.rglob("*.npz"))
+def entries(folder, kind=settling.CACHE_KIND):
+    """The cache entries of one kind in ``folder``."""
+    return sorted((folder / kind).glob("*.npz"))
 
 
 def test_a_stored_stance_is_read_back_bit_for_bit_in_another_process(tmp_path, monkeypatch, settled):
@@ -69,7 +70,7 @@ def test_a_stored_stance_is_read_back_bit_for_bit_in_another_process(tmp_path, m
     # a new process may not settle: it reads the entry (the key is the same in every process)
     script = ("import sys, numpy as np\n"
               "import hbexu.scenarios.settling as s\n"
-              "from test_settle_cache import ARGUMENTS\n"
+              "from test_disk_cache import ARGUMENTS\n"
               "def refuse(*a): raise SystemExit('settled again: the cache was not used')\n"
               "s._settle_run = refuse\n"
               "st = s.settle(*ARGUMENTS)\n"
@@ -142,7 +143,7 @@ def test_no_cache_when_the_folder_variable_is_empty(tmp_path, monkeypatch, runs)
     settling.settle(*ARGUMENTS)
     settling.settle.cache_clear()
     settling.settle(*ARGUMENTS)
-    assert len(runs) == 2 and not entries(tmp_path)
+    assert len(runs) == 2 and not list(tmp_path.rglob("*.npz"))
 
 
 def test_a_file_as_the_cache_folder_is_an_error_naming_it(tmp_path, monkeypatch, runs):
@@ -163,4 +164,72 @@ def test_an_unwritable_cache_is_warned_about_and_the_stance_computed(tmp_path, m
         monkeypatch.setenv(CACHE_DIR_VARIABLE, str(folder / "cache"))
         with pytest.warns(CacheWarning, match="cannot write the cache entry"):
             stance = settling.settle(*ARGUMENTS)
-        assert same_stance(stance, settled) and not entries(folder)
+        assert same_stance(stance, settled) and not list(folder.rglob("*.npz"))
+
+
+# contact-law fits ------------------------------------------------------------------------------------------
+def fresh_fit(curve, max_layers=3):
+    """The fit of ``curve`` through the disk-cached path, the in-process cache emptied first."""
+    import hbexu.contact.laws as laws
+
+    laws._fit_of_values.cache_clear()
+    return laws._fit_of_values(curve.penetration_m.tobytes(), curve.force_N.tobytes(), max_layers)
+
+
+def test_a_stored_fit_is_read_back_bit_for_bit(tmp_path, monkeypatch):
+    import hbexu.contact.laws as laws
+    from hbexu.contact.body import segment_curve
+
+    monkeypatch.setenv(CACHE_DIR_VARIABLE, str(tmp_path))
+    curve = laws.in_series([segment_curve("thorax"), laws.linear_curve("a structure", 3.0e5)])
+    computed = fresh_fit(curve)
+    assert computed == laws.fit_layers(curve) and len(entries(tmp_path, laws.FIT_CACHE_KIND)) == 1
+
+    def refuse(*arguments):
+        raise AssertionError("fitted again: the stored fit was not used")
+
+    monkeypatch.setattr(laws, "fit_layers", refuse)
+    assert fresh_fit(curve) == computed  # layers and error equal to the last bit
+    laws._fit_of_values.cache_clear()
+
+
+@pytest.mark.parametrize("damage", ["garbage", "negative stiffness", "shapes", "error missing"])
+def test_a_damaged_fit_entry_is_warned_about_and_fitted_again(tmp_path, monkeypatch, damage):
+    import hbexu.contact.laws as laws
+    from hbexu.contact.body import segment_curve
+
+    monkeypatch.setenv(CACHE_DIR_VARIABLE, str(tmp_path))
+    curve = laws.in_series([segment_curve("head"), laws.linear_curve("a structure", 1.0e6)])
+    computed = fresh_fit(curve)
+    (entry,) = entries(tmp_path, laws.FIT_CACHE_KIND)
+    stored = dict(np.load(entry))
+    if damage == "garbage":
+        entry.write_bytes(b"PK\x03\x04 not a zip")
+    else:
+        if damage == "negative stiffness":
+            stored["layers"][0, 1] = -1.0
+        elif damage == "shapes":
+            stored["layers"] = stored["layers"][:, :2]
+        else:
+            del stored["fit_error"]
+        np.savez(entry, **stored)
+    with pytest.warns(CacheWarning, match="ignored"):
+        assert fresh_fit(curve) == computed
+    laws._fit_of_values.cache_clear()
+
+
+def test_a_process_with_its_fits_and_stance_stored_does_not_import_scipy(tmp_path):
+    """The point of the stored fits and stance: a later run imports neither scipy.optimize (the fits' nnls)
+    nor any other heavy scipy package (the filter and the rotations are numpy's)."""
+    script = ("import sys\n"
+              "from hbexu.cli import main\n"
+              "assert main(['simulate', 'pedestrian-van', '--end-time', '0.05', '--quiet', '--out', sys.argv[1]]) == 0\n"
+              "print(' '.join(sorted(m for m in sys.modules if m.startswith('scipy.') and m.count('.') == 1)))\n")
+    environment = {**os.environ, CACHE_DIR_VARIABLE: str(tmp_path / "cache")}
+    runs = [subprocess.run([sys.executable, "-c", script, str(tmp_path / f"run{i}")], capture_output=True, text=True,
+                           env=environment) for i in range(2)]
+    assert all(run.returncode == 0 for run in runs), [run.stderr for run in runs]
+    first, second = (set(run.stdout.split()) for run in runs)
+    assert "scipy.optimize" in first  # computed: the fits need nnls
+    assert not second & {"scipy.optimize", "scipy.signal", "scipy.spatial", "scipy.stats", "scipy.sparse",
+                         "scipy.linalg"}, second
