@@ -12,9 +12,9 @@ changed source file, data table or library computes afresh. What is read back is
 what the computation gave (float64 arrays, stored uncompressed).
 
 Where: ``$HBEXU_CACHE_DIR`` if set (set but empty: no cache), else ``$XDG_CACHE_HOME/hbexu`` or
-``~/.cache/hbexu``. The cache only saves time: a folder that cannot be created or written (read-only, full)
-and an unreadable, foreign or damaged entry are warned about (:class:`CacheWarning`) and the value is
-computed; only an ``HBEXU_CACHE_DIR`` that names an existing file is an error (it was set by hand). Delete
+``~/.cache/hbexu``. The cache only saves time: a folder that cannot be created or written (read-only, full;
+warned about once per process, and still read: a cluster's jobs can share a read-only cache) and an
+unreadable, foreign or damaged entry are warned about (:class:`CacheWarning`) and the value is computed; only an ``HBEXU_CACHE_DIR`` that names an existing file is an error (it was set by hand). Delete
 the folder to empty it.
 """
 
@@ -130,11 +130,16 @@ def load_arrays(key: str) -> dict[str, np.ndarray] | None:
     return arrays
 
 
+#: cache folders that could not be written in this process (warned about once; not tried again)
+_UNWRITABLE: set[Path] = set()
+
+
 def store_arrays(key: str, arrays: Mapping[str, np.ndarray]) -> Path | None:
     """Store ``arrays`` under ``key`` (atomically: a reader sees a whole entry or none); returns the entry's
-    path, or None when there is no cache or it cannot be written (warned)."""
+    path, or None when there is no cache or it cannot be written (warned about once per folder and process:
+    a read-only cache shared by a cluster's jobs is still read)."""
     folder = cache_folder()
-    if folder is None:
+    if folder is None or folder in _UNWRITABLE:
         return None
     path = _entry_path(folder, key)
     buffer = io.BytesIO()
@@ -143,8 +148,9 @@ def store_arrays(key: str, arrays: Mapping[str, np.ndarray]) -> Path | None:
         path.parent.mkdir(parents=True, exist_ok=True)
         atomic_write_bytes(path, buffer.getvalue())
     except (OSError, HbexuOutputError) as error:
-        warnings.warn(f"cannot write the cache entry {str(path)!r} ({error}); going on without it",
-                      CacheWarning, stacklevel=2)
+        _UNWRITABLE.add(folder)
+        warnings.warn(f"cannot write the cache entry {str(path)!r} ({error}); going on without storing in "
+                      f"{str(folder)!r} in this process", CacheWarning, stacklevel=2)
         return None
     return path
 

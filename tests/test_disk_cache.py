@@ -155,16 +155,26 @@ def test_a_file_as_the_cache_folder_is_an_error_naming_it(tmp_path, monkeypatch,
 
 
 @pytest.mark.parametrize("disk", ["full", "read-only"])
-def test_an_unwritable_cache_is_warned_about_and_the_stance_computed(tmp_path, monkeypatch, runs, settled, disk):
+def test_an_unwritable_cache_is_warned_about_once_and_the_values_computed(tmp_path, monkeypatch, runs, settled,
+                                                                            disk):
+    import warnings
+
+    import hbexu.cache
+
+    monkeypatch.setattr(hbexu.cache, "_UNWRITABLE", set())
     with tmpfs(tmp_path / disk, "1m") as folder:
         if disk == "full":
             fill(folder)
         else:
             subprocess.run(["mount", "-o", "remount,ro", str(folder)], check=True)
         monkeypatch.setenv(CACHE_DIR_VARIABLE, str(folder / "cache"))
-        with pytest.warns(CacheWarning, match="cannot write the cache entry"):
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
             stance = settling.settle(*ARGUMENTS)
-        assert same_stance(stance, settled) and not list(folder.rglob("*.npz"))
+            settling.settle(1.6, *ARGUMENTS[1:])  # a second entry: not warned about again
+        messages = [str(w.message) for w in caught if w.category is CacheWarning]
+        assert len(messages) == 1 and "cannot write the cache entry" in messages[0], messages
+        assert same_stance(stance, settled) and not list(folder.rglob("*.npz")) and len(runs) == 2
 
 
 # contact-law fits ------------------------------------------------------------------------------------------
@@ -233,3 +243,18 @@ def test_a_process_with_its_fits_and_stance_stored_does_not_import_scipy(tmp_pat
     assert "scipy.optimize" in first  # computed: the fits need nnls
     assert not second & {"scipy.optimize", "scipy.signal", "scipy.spatial", "scipy.stats", "scipy.sparse",
                          "scipy.linalg"}, second
+
+
+def test_a_read_only_cache_filled_before_is_read(tmp_path, monkeypatch, runs, settled):
+    """A cluster's jobs can share a cache that one job filled and that is mounted read-only for the others."""
+    import warnings
+
+    with tmpfs(tmp_path / "shared", "1m") as folder:
+        monkeypatch.setenv(CACHE_DIR_VARIABLE, str(folder / "cache"))
+        settling.settle(*ARGUMENTS)
+        subprocess.run(["mount", "-o", "remount,ro", str(folder)], check=True)
+        settling.settle.cache_clear()
+        with warnings.catch_warnings():
+            warnings.simplefilter("error")  # no warning at all
+            stance = settling.settle(*ARGUMENTS)
+        assert same_stance(stance, settled) and len(runs) == 1
