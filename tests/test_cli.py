@@ -71,6 +71,15 @@ def test_event_benchmark_prints_the_wall_time_per_simulated_second(capsys):
     assert "s simulated (to rest) in" in out and "s per simulated second" in out and "where the solve goes" in out
 
 
+def test_process_benchmark_prints_each_cache_setting(capsys):
+    """Three settings of whole simulate processes, each with its median (the processes run for real)."""
+    assert main(["bench", "process", "--end-time", "0.02", "--repeats", "1"]) == 0
+    out = capsys.readouterr().out
+    for setting in ("stance and fits on disk: ", "a new subject (fits on disk): ", "cache off: "):
+        assert out.count(setting) == 1, setting
+    assert out.count(" s (min ") == 3
+
+
 def test_a_closed_pipe_ends_quietly():
     # hbexu model --json | head -c 1: the reader goes away before the output is written
     process = subprocess.Popen([sys.executable, "-m", "hbexu", "model", "--json"], stdout=subprocess.PIPE,

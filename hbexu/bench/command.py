@@ -145,6 +145,22 @@ def _study(args: argparse.Namespace) -> int:
     return 0
 
 
+def _process_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--end-time", type=finite_float, default=0.3, help="simulated time, s (0.3)")
+    parser.add_argument("--repeats", type=positive_int, default=3, help="timed processes per setting (3)")
+
+
+def _process(args: argparse.Namespace) -> int:
+    from hbexu.bench.process import process_benchmark, summary
+
+    _print(f"whole 'hbexu simulate pedestrian-van --end-time {args.end_time:g}' processes, start to exit (imports, "
+           f"settling or the stored stance, build, solve, post-processing, files); median of {args.repeats} per "
+           "setting, the settings in turn, after one run that fills a fresh cache")
+    for line in summary(process_benchmark(args.repeats, args.end_time)):
+        _print(line)
+    return 0
+
+
 def _tree_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--pairs", type=non_negative_int, nargs="+", default=[0, 20], help="switched-on contact pairs on the "
                         "segments, not touching (0 20; the validation impact has about 18 switched on)")
@@ -179,6 +195,8 @@ BENCHMARKS = {
                                 "the cost of a step, alone and with switched-on contact pairs", _tree_arguments, _tree),
     "study": Benchmark("parameter-study throughput (cases per minute) with 1 and 2 Dask workers",
                        _study_arguments, _study),
+    "process": Benchmark("a whole simulate process, start to exit, with the cache filled, for a new subject and with "
+                         "the cache off", _process_arguments, _process),
 }
 
 
