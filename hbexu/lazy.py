@@ -13,17 +13,20 @@ import sys
 from typing import Any, Callable, Mapping
 
 
-def lazy_attributes(package: str, sources: Mapping[str, str]) -> tuple[Callable[[str], Any], Callable[[], list[str]]]:
-    """``__getattr__`` and ``__dir__`` for ``package``: ``sources`` maps each public name to its module."""
+def lazy_attributes(package: str, sources: Mapping[str, tuple[str, ...]]
+                    ) -> tuple[Callable[[str], Any], Callable[[], list[str]], list[str]]:
+    """``__getattr__``, ``__dir__`` and ``__all__`` for ``package``: ``sources`` maps each module to the public
+    names it holds."""
+    origin = {name: module for module, names in sources.items() for name in names}
 
     def __getattr__(name: str) -> Any:
-        if name not in sources:
+        if name not in origin:
             raise AttributeError(f"module {package!r} has no attribute {name!r}")
-        value = getattr(importlib.import_module(sources[name]), name)
+        value = getattr(importlib.import_module(origin[name]), name)
         setattr(sys.modules[package], name, value)  # found directly from now on
         return value
 
     def __dir__() -> list[str]:
-        return sorted(set(vars(sys.modules[package])) | set(sources))
+        return sorted(set(vars(sys.modules[package])) | set(origin))
 
-    return __getattr__, __dir__
+    return __getattr__, __dir__, sorted(origin)

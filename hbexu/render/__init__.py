@@ -2,16 +2,12 @@
 
 from hbexu.lazy import lazy_attributes
 
-#: each public name and the module that holds it, imported on first use (:mod:`hbexu.lazy`)
+#: the public names by the module that holds them, imported on first use (:mod:`hbexu.lazy`)
 _SOURCES = {
-    "BACKENDS": "hbexu.render.renderer", "Camera": "hbexu.render.camera", "Motion": "hbexu.render.motion",
-    "OffscreenRenderer": "hbexu.render.renderer", "RenderResult": "hbexu.render.scene",
-    "RenderSettings": "hbexu.render.renderer", "VIEW_NAMES": "hbexu.render.camera",
-    "fit_camera": "hbexu.render.camera", "load_motion": "hbexu.render.motion",
-    "motion_from_poses": "hbexu.render.motion", "render_key_frames": "hbexu.render.key_frames",
-    "render_key_frames_result": "hbexu.render.key_frames", "render_model": "hbexu.render.scene",
-    "render_model_result": "hbexu.render.scene", "render_motion": "hbexu.render.scene",
-    "save_motion": "hbexu.render.motion", "view_rotation": "hbexu.render.camera",
+    "hbexu.render.camera": ("Camera", "VIEW_NAMES", "fit_camera", "view_rotation"),
+    "hbexu.render.key_frames": ("render_key_frames", "render_key_frames_result"),
+    "hbexu.render.motion": ("Motion", "load_motion", "motion_from_poses", "save_motion"),
+    "hbexu.render.renderer": ("BACKENDS", "OffscreenRenderer", "RenderSettings"),
+    "hbexu.render.scene": ("RenderResult", "render_model", "render_model_result", "render_motion"),
 }
-__all__ = sorted(_SOURCES)
-__getattr__, __dir__ = lazy_attributes(__name__, _SOURCES)
+__getattr__, __dir__, __all__ = lazy_attributes(__name__, _SOURCES)

@@ -10,15 +10,13 @@ document (Jinja2 templates in ``hbexu/report/templates``) -> the PDF, that docum
 
 from hbexu.lazy import lazy_attributes
 
-#: each public name and the module that holds it, imported on first use (:mod:`hbexu.lazy`)
+#: the public names by the module that holds them, imported on first use (:mod:`hbexu.lazy`)
 _SOURCES = {
-    "Figure": "hbexu.report.blocks", "HTML_FILE": "hbexu.report.build", "KeyInstant": "hbexu.report.data",
-    "PDF_FILE": "hbexu.report.build", "Paragraph": "hbexu.report.blocks", "Report": "hbexu.report.build",
-    "ReportData": "hbexu.report.data", "ReportFiles": "hbexu.report.build", "SECTIONS": "hbexu.report.sections",
-    "Section": "hbexu.report.blocks", "Table": "hbexu.report.blocks", "Value": "hbexu.report.blocks",
-    "add_report_command": "hbexu.report.command", "build_report": "hbexu.report.build",
-    "build_sections": "hbexu.report.sections", "load_report_data": "hbexu.report.data",
-    "make_figures": "hbexu.report.build", "write_report": "hbexu.report.build",
+    "hbexu.report.blocks": ("Figure", "Paragraph", "Section", "Table", "Value"),
+    "hbexu.report.build": ("HTML_FILE", "PDF_FILE", "Report", "ReportFiles", "build_report", "make_figures",
+        "write_report"),
+    "hbexu.report.command": ("add_report_command",),
+    "hbexu.report.data": ("KeyInstant", "ReportData", "load_report_data"),
+    "hbexu.report.sections": ("SECTIONS", "build_sections"),
 }
-__all__ = sorted(_SOURCES)
-__getattr__, __dir__ = lazy_attributes(__name__, _SOURCES)
+__getattr__, __dir__, __all__ = lazy_attributes(__name__, _SOURCES)

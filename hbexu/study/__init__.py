@@ -8,16 +8,14 @@ Data flow: study file -> :class:`Study` (validated cases, each a complete config
 
 from hbexu.lazy import lazy_attributes
 
-#: each public name and the module that holds it, imported on first use (:mod:`hbexu.lazy`)
+#: the public names by the module that holds them, imported on first use (:mod:`hbexu.lazy`)
 _SOURCES = {
-    "Case": "hbexu.study.definition", "CaseEvent": "hbexu.study.runner", "Parameter": "hbexu.study.definition",
-    "Range": "hbexu.study.definition", "Study": "hbexu.study.definition", "StudyOverview": "hbexu.study_record",
-    "StudySummary": "hbexu.study.runner", "StudyTable": "hbexu.study_record", "case_id": "hbexu.study.definition",
-    "dask_executor": "hbexu.study.executors", "load_study": "hbexu.study.definition",
-    "read_table_csv": "hbexu.study_record", "run_pedestrian_van_case": "hbexu.study.cases",
-    "run_study": "hbexu.study.runner", "study_from_mapping": "hbexu.study.definition",
-    "study_overview": "hbexu.study_record", "study_report": "hbexu.study.report", "study_table": "hbexu.study.table",
-    "write_study_report": "hbexu.study.report",
+    "hbexu.study.cases": ("run_pedestrian_van_case",),
+    "hbexu.study.definition": ("Case", "Parameter", "Range", "Study", "case_id", "load_study", "study_from_mapping"),
+    "hbexu.study.executors": ("dask_executor",),
+    "hbexu.study.report": ("study_report", "write_study_report"),
+    "hbexu.study.runner": ("CaseEvent", "StudySummary", "run_study"),
+    "hbexu.study.table": ("study_table",),
+    "hbexu.study_record": ("StudyOverview", "StudyTable", "read_table_csv", "study_overview"),
 }
-__all__ = sorted(_SOURCES)
-__getattr__, __dir__ = lazy_attributes(__name__, _SOURCES)
+__getattr__, __dir__, __all__ = lazy_attributes(__name__, _SOURCES)
