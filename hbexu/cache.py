@@ -14,8 +14,8 @@ what the computation gave (float64 arrays, stored uncompressed).
 Where: ``$HBEXU_CACHE_DIR`` if set (set but empty: no cache), else ``$XDG_CACHE_HOME/hbexu`` or
 ``~/.cache/hbexu``. The cache only saves time: a folder that cannot be created or written (read-only, full;
 warned about once per process, and still read: a cluster's jobs can share a read-only cache) and an
-unreadable, foreign or damaged entry are warned about (:class:`CacheWarning`) and the value is computed; only an ``HBEXU_CACHE_DIR`` that names an existing file is an error (it was set by hand). Delete
-the folder to empty it.
+unreadable, foreign or damaged entry are warned about (:class:`CacheWarning`) and the value is computed; only an ``HBEXU_CACHE_DIR`` that names an existing file is an error (it was set by hand). Each kind
+keeps its :data:`MAX_ENTRIES_PER_KIND` most recently used entries (:func:`prune`). Delete the folder to empty it.
 """
 
 from __future__ import annotations
@@ -114,11 +114,11 @@ def load_arrays(key: str) -> dict[str, np.ndarray] | None:
     if folder is None:
         return None
     path = _entry_path(folder, key)
-    if not path.is_file():
-        return None
     try:
         with np.load(path, allow_pickle=False) as stored:
             arrays = {name: stored[name] for name in stored.files}
+    except FileNotFoundError:  # not stored (or pruned by another process meanwhile)
+        return None
     except (OSError, ValueError, EOFError, KeyError, zipfile.BadZipFile) as error:
         warnings.warn(f"ignored the unreadable cache entry {str(path)!r} ({type(error).__name__}: {error}); "
                       "computing it again", CacheWarning, stacklevel=2)
@@ -127,11 +127,21 @@ def load_arrays(key: str) -> dict[str, np.ndarray] | None:
         warnings.warn(f"ignored the cache entry {str(path)!r}: it was stored for another key; computing it again",
                       CacheWarning, stacklevel=2)
         return None
+    try:
+        os.utime(path)  # used now: pruning deletes the least recently used entries first
+    except OSError:
+        pass  # a read-only cache
     return arrays
 
 
 #: cache folders that could not be written in this process (warned about once; not tried again)
 _UNWRITABLE: set[Path] = set()
+#: entries kept per kind (20 kB a stance, 4 kB a fit: at most about 50 MB); the least recently used beyond are
+#: deleted, checked at a process's first store and every PRUNE_EVERY stores after it (an uncertainty study
+#: stores about 100 entries a case, none of which a later case uses)
+MAX_ENTRIES_PER_KIND = 2000
+PRUNE_EVERY = 100
+_stores = 0
 
 
 def store_arrays(key: str, arrays: Mapping[str, np.ndarray]) -> Path | None:
@@ -152,7 +162,25 @@ def store_arrays(key: str, arrays: Mapping[str, np.ndarray]) -> Path | None:
         warnings.warn(f"cannot write the cache entry {str(path)!r} ({error}); going on without storing in "
                       f"{str(folder)!r} in this process", CacheWarning, stacklevel=2)
         return None
+    global _stores
+    if _stores % PRUNE_EVERY == 0:
+        prune(path.parent)
+    _stores += 1
     return path
+
+
+def prune(folder: Path, keep: int | None = None) -> int:
+    """Delete all but the ``keep`` (default :data:`MAX_ENTRIES_PER_KIND`) most recently used entries of one
+    kind's ``folder``; returns how many were deleted."""
+    keep = MAX_ENTRIES_PER_KIND if keep is None else keep
+    try:
+        entries = [(entry.stat().st_mtime, entry.path) for entry in os.scandir(folder) if entry.name.endswith(".npz")]
+    except OSError:
+        return 0
+    doomed = sorted(entries)[:max(len(entries) - keep, 0)]
+    for _, name in doomed:
+        Path(name).unlink(missing_ok=True)
+    return len(doomed)
 
 
 def cached(kind: str, inputs: str, compute: Callable[[], T], to_arrays: Callable[[T], Mapping[str, np.ndarray]],

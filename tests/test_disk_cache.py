@@ -107,7 +107,8 @@ def test_the_key_holds_the_code_fingerprint(monkeypatch):
         hbexu.cache.code_fingerprint.cache_clear()
 
 
-@pytest.mark.parametrize("damage", ["garbage", "truncated", "other key", "not finite", "array missing", "shapes"])
+@pytest.mark.parametrize("damage", ["garbage", "truncated", "other key", "not finite", "array missing", "shapes",
+                                    "pickled object"])
 def test_a_damaged_or_foreign_entry_is_warned_about_and_replaced(tmp_path, monkeypatch, runs, settled, damage):
     monkeypatch.setenv(CACHE_DIR_VARIABLE, str(tmp_path))
     settling.settle(*ARGUMENTS)
@@ -126,6 +127,8 @@ def test_a_damaged_or_foreign_entry_is_warned_about_and_replaced(tmp_path, monke
             stored["positions_m"][3, 2] = np.nan
         elif damage == "array missing":
             del stored["rotations"]
+        elif damage == "pickled object":  # a hostile file: loading it must not unpickle (run) anything
+            stored["segments"] = np.array([{"code": "x"}] * len(stored["segments"]), dtype=object)
         else:
             stored["rotations"] = stored["rotations"][:, :2]
         np.savez(entry, **stored)
@@ -258,3 +261,26 @@ def test_a_read_only_cache_filled_before_is_read(tmp_path, monkeypatch, runs, se
             warnings.simplefilter("error")  # no warning at all
             stance = settling.settle(*ARGUMENTS)
         assert same_stance(stance, settled) and len(runs) == 1
+
+
+def test_the_cache_keeps_the_most_recently_used_entries_of_a_kind(tmp_path, monkeypatch):
+    """An uncertainty study stores a stance and about 100 fits a case that no later case uses: each kind keeps
+    only its MAX_ENTRIES_PER_KIND most recently used entries (a read counts as a use)."""
+    import time
+
+    import hbexu.cache as cache
+
+    monkeypatch.setenv(CACHE_DIR_VARIABLE, str(tmp_path))
+    monkeypatch.setattr(cache, "MAX_ENTRIES_PER_KIND", 3)
+    monkeypatch.setattr(cache, "PRUNE_EVERY", 1)
+    keys = [cache.cache_key("test-kind", f"entry {i}") for i in range(5)]
+    for i, key in enumerate(keys[:3]):
+        cache.store_arrays(key, {"value": np.array(float(i))})
+        time.sleep(0.01)  # distinct modification times
+    assert cache.load_arrays(keys[0]) is not None  # entry 0 used again: now the most recently used
+    time.sleep(0.01)
+    for key in keys[3:]:
+        cache.store_arrays(key, {"value": np.array(1.0)})
+        time.sleep(0.01)
+    assert len(list((tmp_path / "test-kind").glob("*.npz"))) == 3
+    assert [i for i, key in enumerate(keys) if cache.load_arrays(key) is not None] == [0, 3, 4]
