@@ -5,17 +5,16 @@ Crash codes keep a pre-simulated (positioned) model as a file and start every ru
 same with the settling run: its result is stored under a key of everything it was computed from, and a later
 process with the same key reads it instead of settling again (0.45 s for the paper's subject). The layer fits
 of the contact laws are kept the same way (a process that finds them all does not import scipy.optimize,
-0.3 s). The key holds
-the inputs, the module constants the caller names, and a fingerprint of the code that computed it: every file
-of the installed hbexu package and the versions of Python, numpy, scipy and Exudyn, and the machine type, so a
-changed source file, data table or library computes afresh. What is read back is equal to the last bit to
+0.3 s). The key holds the inputs, the module constants the caller names, and a fingerprint of the code that
+computed it: every file of the installed hbexu package and the versions of Python, numpy, scipy and Exudyn,
+and the machine type, so a changed source file, data table or library computes afresh. What is read back is equal to the last bit to
 what the computation gave (float64 arrays, stored uncompressed).
 
 Where: ``$HBEXU_CACHE_DIR`` if set (set but empty: no cache), else ``$XDG_CACHE_HOME/hbexu`` or
 ``~/.cache/hbexu``. The cache only saves time: a folder that cannot be created or written (read-only, full;
 warned about once per process, and still read: a cluster's jobs can share a read-only cache) and an
-unreadable, foreign or damaged entry are warned about (:class:`CacheWarning`) and the value is computed; only an ``HBEXU_CACHE_DIR`` that names an existing file is an error (it was set by hand). Each kind
-keeps its :data:`MAX_ENTRIES_PER_KIND` most recently used entries (:func:`prune`). Delete the folder to empty it.
+unreadable, foreign or damaged entry are warned about (:class:`CacheWarning`) and the value is computed; only
+an ``HBEXU_CACHE_DIR`` that names an existing file is an error (it was set by hand). Each kind keeps its :data:`MAX_ENTRIES_PER_KIND` most recently used entries (:func:`prune`). Delete the folder to empty it.
 """
 
 from __future__ import annotations
@@ -41,7 +40,6 @@ from hbexu.files import atomic_write_bytes
 CACHE_DIR_VARIABLE = "HBEXU_CACHE_DIR"
 #: the array in every entry holding its full key (an entry whose key differs is someone else's)
 KEY_ENTRY = "cache_key"
-
 
 T = TypeVar("T")
 
@@ -189,6 +187,8 @@ def cached(kind: str, inputs: str, compute: Callable[[], T], to_arrays: Callable
 
     ``from_arrays`` raises KeyError or ValueError for arrays that do not make a value: such an entry is warned
     about and computed again."""
+    if cache_folder() is None:
+        return compute()  # no key either (the fingerprint reads every package file)
     key = cache_key(kind, inputs)
     stored = load_arrays(key)
     if stored is not None:

@@ -199,8 +199,7 @@ def _block_matrices(b: tuple[float, float, float], a1: float, a2: float,
     In the direct form's own coordinates A = [[-a1, 1], [-a2, 0]] is far from normal (its powers grow to 30
     for CFC 60 sampled at 100 kHz, and with them the rounding); for complex poles r e^(+-i phi) the modal form
     r [[cos phi, sin phi], [-sin phi, cos phi]] has powers of norm r^j <= 1."""
-    b0, b1, b2 = b
-    system = np.array([[-a1, 1.0], [-a2, 0.0]])
+    system, direct_inflow = _state_space(b, a1, a2)
     values, vectors = np.linalg.eig(system)
     if abs(values[0].imag) > 0:
         vector = vectors[:, int(np.argmax(values.imag))]
@@ -213,10 +212,10 @@ def _block_matrices(b: tuple[float, float, float], a1: float, a2: float,
     powers = [np.eye(2)]  # M^0 .. M^L
     for _ in range(block):
         powers.append(modal @ powers[-1])
-    inflow = to_modal @ np.array([b1 - a1 * b0, b2 - a2 * b0])
+    inflow = to_modal @ direct_inflow
     output = basis[0]  # y = (V z)[0] + b0 x
     # impulse response h[0] = b0, h[m] = C M^(m-1) B
-    impulse = np.concatenate([[b0], [output @ powers[m - 1] @ inflow for m in range(1, block)]])
+    impulse = np.concatenate([[b[0]], [output @ powers[m - 1] @ inflow for m in range(1, block)]])
     lag = np.arange(block)[:, None] - np.arange(block)[None, :]
     toeplitz = np.where(lag >= 0, impulse[np.maximum(lag, 0)], 0.0)
     from_state = np.array([output @ powers[j] for j in range(block)])
@@ -226,12 +225,18 @@ def _block_matrices(b: tuple[float, float, float], a1: float, a2: float,
     return toeplitz, from_state, to_state, powers[block], to_modal
 
 
+def _state_space(b: tuple[float, float, float], a1: float, a2: float) -> tuple[np.ndarray, np.ndarray]:
+    """A and B of the section's direct form II transposed, s[n+1] = A s[n] + B x[n] (see
+    :func:`_second_order_section`)."""
+    b0, b1, b2 = b
+    return np.array([[-a1, 1.0], [-a2, 0.0]]), np.array([b1 - a1 * b0, b2 - a2 * b0])
+
+
 def _steady_state(b: np.ndarray, a: np.ndarray) -> np.ndarray:
     """The state of :func:`_second_order_section` under a constant input of 1 (``scipy.signal.lfilter_zi``):
     s = A s + B."""
-    b0, b1, b2 = (float(v) for v in b)
-    a1, a2 = float(a[1]), float(a[2])
-    return np.linalg.solve(np.array([[1.0 + a1, -1.0], [a2, 1.0]]), np.array([b1 - a1 * b0, b2 - a2 * b0]))
+    system, inflow = _state_space(tuple(float(v) for v in b), float(a[1]), float(a[2]))
+    return np.linalg.solve(np.eye(2) - system, inflow)
 
 
 def _point_reflect(x: np.ndarray, padlen: int) -> np.ndarray:

@@ -13,7 +13,6 @@ import time
 from pathlib import Path
 
 from hbexu.cache import CACHE_DIR_VARIABLE
-from hbexu.errors import SolverFailure
 
 #: what each timed setting finds in the cache when its process starts
 SETTINGS = ("stance and fits on disk", "a new subject (fits on disk)", "cache off")
@@ -27,8 +26,8 @@ def _simulate(out: Path, cache: str, end_time_s: float) -> float:
     done = subprocess.run(command, capture_output=True, text=True, env={**os.environ, CACHE_DIR_VARIABLE: cache})
     wall = time.perf_counter() - started
     if done.returncode != 0:
-        raise SolverFailure(f"the benchmark's simulate process failed ({done.returncode}): "
-                            f"{done.stderr.strip().splitlines()[-1:]}", 0.0)
+        last = (done.stderr.strip().splitlines() or ["no message"])[-1]
+        raise RuntimeError(f"the benchmark's simulate process failed (exit code {done.returncode}): {last}")
     return wall
 
 

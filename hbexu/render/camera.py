@@ -12,6 +12,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from hbexu.errors import HbexuInputError
+from hbexu.rotations import matrix_to_rotation_vector
 
 VIEW_NAMES: tuple[str, ...] = ("front", "side", "iso", "top")
 #: how the cameras of a series of stills frame them (:mod:`hbexu.render.key_frames`): one fixed camera for
@@ -76,9 +77,7 @@ class Camera:
 
     def rotation_vector(self) -> list[float]:
         """The rotation as a rotation vector (axis times angle, rad), as ``SetModelView`` takes it."""
-        from scipy.spatial.transform import Rotation
-
-        return [float(v) for v in Rotation.from_matrix(self.rotation).as_rotvec()]
+        return [float(v) for v in matrix_to_rotation_vector(self.rotation)]
 
     def screen_centre(self) -> list[float]:
         """The centre as Exudyn's ``centerPoint`` takes it: image-plane coordinates (right, up, 0), m."""
