@@ -24,6 +24,7 @@ import io
 import os
 import platform
 import sys
+import time
 import warnings
 import zipfile
 from functools import lru_cache
@@ -167,16 +168,24 @@ def store_arrays(key: str, arrays: Mapping[str, np.ndarray]) -> Path | None:
     return path
 
 
+#: a temporary file of a store older than this, s, is an orphan of a killed writer (a store takes milliseconds)
+ORPHAN_AGE_S = 3600.0
+
+
 def prune(folder: Path, keep: int | None = None) -> int:
     """Delete all but the ``keep`` (default :data:`MAX_ENTRIES_PER_KIND`) most recently used entries of one
-    kind's ``folder``; returns how many were deleted."""
+    kind's ``folder``, and the temporary files that writers killed before renaming them left there (older than
+    :data:`ORPHAN_AGE_S`); returns how many entries and orphans were deleted."""
     keep = MAX_ENTRIES_PER_KIND if keep is None else keep
     try:
-        entries = [(entry.stat().st_mtime, entry.path) for entry in os.scandir(folder) if entry.name.endswith(".npz")]
+        found = [(entry.stat().st_mtime, entry.name, entry.path) for entry in os.scandir(folder)]
     except OSError:
         return 0
-    doomed = sorted(entries)[:max(len(entries) - keep, 0)]
-    for _, name in doomed:
+    entries = sorted((mtime, path) for mtime, name, path in found if name.endswith(".npz"))
+    orphans = [path for mtime, name, path in found
+               if name.startswith(".") and name.endswith(".tmp") and mtime < time.time() - ORPHAN_AGE_S]
+    doomed = [path for _, path in entries[:max(len(entries) - keep, 0)]] + orphans
+    for name in doomed:
         Path(name).unlink(missing_ok=True)
     return len(doomed)
 

@@ -284,3 +284,23 @@ def test_the_cache_keeps_the_most_recently_used_entries_of_a_kind(tmp_path, monk
         time.sleep(0.01)
     assert len(list((tmp_path / "test-kind").glob("*.npz"))) == 3
     assert [i for i, key in enumerate(keys) if cache.load_arrays(key) is not None] == [0, 3, 4]
+
+
+def test_pruning_deletes_the_temporary_files_of_killed_writers(tmp_path):
+    """A store killed between writing its temporary file and renaming it leaves ``.<entry>.<random>.tmp``:
+    pruning deletes those older than ORPHAN_AGE_S, not a younger one (a store may be writing it now), and no
+    entry."""
+    import time
+
+    import hbexu.cache as cache
+
+    folder = tmp_path / "test-kind"
+    folder.mkdir()
+    entry, old, young = folder / "a.npz", folder / ".b.npz.x1.tmp", folder / ".c.npz.x2.tmp"
+    for path in (entry, old, young):
+        path.write_bytes(b"x")
+    past = time.time() - cache.ORPHAN_AGE_S - 10
+    os.utime(old, (past, past))
+    os.utime(entry, (past, past))
+    assert cache.prune(folder, keep=5) == 1
+    assert sorted(p.name for p in folder.iterdir()) == [".c.npz.x2.tmp", "a.npz"]
