@@ -74,6 +74,7 @@ def _impact_config(args: argparse.Namespace):
     mapping = {name: dict(values) if isinstance(values, dict) else values for name, values in mapping.items()}
     for option, section, key in (("vehicle", "vehicle", "name"), ("speed_kmh", "vehicle", "speed_kmh"),
                                  ("deceleration", "vehicle", "deceleration_m_s2"), ("to_rest", "event", "to_rest"),
+                                 ("rest_measure", "event", "rest_measure"),
                                  ("end_time", "solver", "end_time_s"), ("time_step", "solver", "time_step_s"),
                                  ("solver", "solver", "solver"), ("stance", "pedestrian", "stance"),
                                  ("struck_side", "pedestrian", "struck_side")):
@@ -147,8 +148,9 @@ def _print_pedestrian_summary(document: dict[str, Any], config: Any) -> None:
           f"{document['head_acceleration_peak_g']:.2f} g; HIC15 {document['hic15']:.0f}; solved in "
           f"{document['wall_time_s']:.2f} s wall ({document['real_time_factor']:.2f} x real time)")
     if config.event.to_rest:
-        rest = f"at rest {document['rest_time_s']:.2f} s after first contact" if document["at_rest"] else \
-            f"not at rest by the end ({config.solver.end_time_s:g} s)"
+        rest = (f"at rest {document['rest_time_s']:.2f} s after first contact ({document['rest_criterion']}; "
+                f"fastest segment then {document['rest_fastest_segment_speed_m_s']:.2f} m/s)") if document["at_rest"] \
+            else f"not at rest by the end ({config.solver.end_time_s:g} s)"
         ground = (f"head ground impact at {document['ground_impact_time_s']:.3f} s, "
                   f"{document['ground_impact_head_speed_m_s']:.1f} m/s, peak "
                   f"{document['ground_impact_head_acceleration_peak_cfc1000_g']:.0f} g, HIC15 "
@@ -247,6 +249,10 @@ def _add_impact_options(command: argparse.ArgumentParser, scenarios: Sequence[st
     command.add_argument("--to-rest", action="store_true", default=None,
                          help="run until the body is at rest on the road (ground impact, throw distance, "
                               "trajectory class); --end-time is then the longest it may take (5 s)")
+    command.add_argument("--rest-measure", choices=["body", "segments"],
+                         help="with --to-rest, what must have stopped: body, the whole-body CG (the slide has "
+                              "ended; default), or segments, every segment's CG (the last limb has settled too: a "
+                              "later, far more chaotic time)")
     command.add_argument("--end-time", type=finite_float, help="simulated time, s (0.3)")
     command.add_argument("--time-step", type=finite_float, help="time step, s (1e-4)")
     command.add_argument("--solver", choices=["velocity_verlet", "rk44", "generalized_alpha"],

@@ -74,8 +74,12 @@ def test_momentum_and_energy_bookkeeping_through_the_ground_impact(name, request
     impulse = np.trapezoid(road.values[window, :2], road.time_s[window], axis=0)
     assert np.linalg.norm(change - impulse) < 0.05 * np.linalg.norm(change) + 2.0
     assert result.metrics["energy_excess_max_J"] < 1.0
+    # at rest the body's CG is still (its translational energy below that of the rest speed); a limb may still
+    # be settling (an arm falling off the trunk): a joule or two at most
+    cg_speed = np.linalg.norm(np.gradient(cg[-20:], time_s[-20:], axis=0), axis=1).max()
+    assert 0.5 * mass * cg_speed**2 < 0.5 * mass * 0.1**2
     kinetic = result.channels["body_kinetic_energy"].values
-    assert kinetic[-1] < 0.5
+    assert kinetic[-1] < 2.0
 
 
 def test_throw_distance_rises_with_impact_speed(car):
@@ -130,11 +134,34 @@ def test_rest_needs_the_hold_time_below_the_speed_and_not_too_early():
     settings = RestSettings(speed_m_s=0.1, hold_s=0.1, min_after_contact_s=0.5, default_end_time_s=5.0,
                             ground_force_N=10.0, window_before_s=0.005, window_after_contact_s=0.005)
     watch = RestWatch(0.03, settings)
-    assert not watch(0.2, 0.0)  # before the body can have been thrown
+    assert not watch(0.2, 0.0, 0.0)  # before the body can have been thrown
     times = np.arange(0.6, 0.8, 0.001)
-    results = [watch(t, 0.05 if t < 0.64 or t > 0.65 else 0.2) for t in times]  # a jolt at 0.64-0.65 s
+    results = [watch(t, 0.05 if t < 0.64 or t > 0.65 else 0.2, 1.0) for t in times]  # a jolt at 0.64-0.65 s
     stopped = times[results.index(True)]
     assert stopped == pytest.approx(0.651 + 0.1, abs=1.5e-3) and watch.rest_time_s == pytest.approx(0.651, abs=1.5e-3)
+    # the segments measure waits for the fastest segment (here never slow enough), the body measure did not
+    limbs = RestWatch(0.03, settings, measure="segments")
+    assert not any(limbs(t, 0.0, 1.0) for t in times) and limbs.rest_time_s is None
+    with pytest.raises(ValueError, match="rest measure must be one of"):
+        RestWatch(0.03, settings, measure="limbs")
+
+
+def test_the_rest_time_is_that_of_the_body_not_of_its_last_limb(van):
+    """After the ground impact the body tumbles and slides; a micrometre to the side at the start changes which
+    limb falls where at the end. The van at 28 km/h: the time its last segment settled moved by 0.27 s (3.19 ->
+    2.92 s, README); the whole-body CG's rest, the end of its slide, and the throw hardly move. The segments
+    measure waits for the last limb as well: never sooner."""
+    config = van.config
+    moved = simulate_pedestrian_van(config.replace(vehicle={"lateral_offset_m": 1e-6}))
+    limbs = simulate_pedestrian_van(config.replace(event={"rest_measure": "segments"}))
+    assert moved.error is None and limbs.error is None
+    rest, throw = van.metrics["rest_time_s"], van.metrics["throw_distance_m"]
+    assert van.metrics["rest_measure"] == "body" and limbs.metrics["rest_measure"] == "segments"
+    assert abs(moved.metrics["rest_time_s"] - rest) < 0.03
+    assert abs(moved.metrics["throw_distance_m"] - throw) < 0.01
+    assert limbs.metrics["rest_time_s"] >= rest and limbs.metrics["rest_fastest_segment_speed_m_s"] < 0.1
+    # the body's rest position is where its slide ended: a limb settling afterwards moves the CG by centimetres
+    assert abs(limbs.metrics["throw_distance_m"] - throw) < 0.05
 
 
 @pytest.mark.parametrize("name", ["van", "car"])
@@ -191,8 +218,11 @@ def test_the_command_line_runs_to_rest_and_the_report_shows_the_event(tmp_path, 
     assert figure.name == "event" and figure.image.startswith(b"\x89PNG")
     section = event_section(data, {"event": figure})
     shown = {value.key: value.value for value in section.values()}
-    for key in ("throw_distance_m", "rest_time_s", "ground_impact_hic15", "vehicle_leading_edge_height_m"):
+    for key in ("throw_distance_m", "rest_time_s", "ground_impact_hic15", "vehicle_leading_edge_height_m",
+                "rest_fastest_segment_speed_m_s"):
         assert shown[key] == results[key]
+    assert results["rest_measure"] == "body" and "whole-body CG" in results["rest_criterion"]
+    assert f"({results['rest_criterion']}; fastest segment then" in printed
 
 
 def test_the_convergence_check_of_a_run_to_rest_covers_the_whole_event(van):

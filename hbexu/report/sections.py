@@ -223,6 +223,10 @@ def event_section(data: ReportData, figures: Mapping[str, Figure]) -> Section | 
          "whole-body CG at first contact to its rest position, horizontal"),
         ("at rest", (data.value("rest_time_s", 1.0, 2, "s"), " after T0") if data.get("at_rest") else
          "not by the end of the run", str(data.get("rest_criterion")))]
+    if data.get("at_rest") and data.has("rest_fastest_segment_speed_m_s"):
+        rows.append(("fastest segment at rest", data.value("rest_fastest_segment_speed_m_s", 1.0, 2, "m/s"),
+                     "a limb still settling when the body has stopped (rest measure "
+                     f"{data.get('rest_measure')})"))
     if data.get("ground_impact_time_s") is not None:
         rows += [
             ("head ground impact", (_ms(data, "ground_impact_time_s"), " after T0, at ",

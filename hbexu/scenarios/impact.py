@@ -338,7 +338,8 @@ def _event_metrics(system: ImpactSystem, channels: Mapping[str, Channel], poses:
     rest_s = None if watch.rest_time_s is None else watch.rest_time_s - zero.simulation_time_s
     filtered = head_acceleration_g(channels)[1].resultant()
     masses = {name: segment.mass_kg for name, segment in system.model.subject.segments.items()}
-    metrics.update(event_metrics(channels, filtered, poses, masses, config.vehicle.geometry(), rest_s, ground))
+    metrics.update(event_metrics(channels, filtered, poses, masses, config.vehicle.geometry(), rest_s, ground,
+                                 watch.measure, system.recorder.max_segment_speed_m_s[-1]))
     return metrics
 
 

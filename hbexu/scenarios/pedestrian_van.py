@@ -208,9 +208,20 @@ def _self_friction() -> float:
 class EventConfig:
     """How far the run goes: with ``to_rest``, until the body is at rest on the road (the vehicle impact, the
     flight or carry, the ground impact and the slide; ``solver.end_time_s`` is then the longest it may take),
-    otherwise to ``solver.end_time_s``."""
+    otherwise to ``solver.end_time_s``. ``rest_measure`` says what must have stopped
+    (:data:`hbexu.scenarios.to_rest.REST_MEASURES`): ``body``, the whole-body CG (the slide has ended), or
+    ``segments``, every segment's CG (the last limb has settled too)."""
 
     to_rest: bool = False
+    rest_measure: str = "body"
+
+    def __post_init__(self) -> None:
+        from hbexu.scenarios.to_rest import REST_MEASURES
+
+        check_choice(self.rest_measure, REST_MEASURES, "rest_measure")
+        if self.rest_measure != "body" and not self.to_rest:
+            raise HbexuInputError(f"rest_measure = {self.rest_measure!r} needs to_rest = true (a run "
+                                  "without --to-rest ends at its end time)")
 
 
 @dataclass(frozen=True)
@@ -490,7 +501,8 @@ def build_pedestrian_van(mbs: Any, config: ImpactConfig,
                             end_time_s=config.solver.end_time_s, report=report,
                             vehicle_force_from_pairs=not motion.balance_gives_force,
                             time_step_s=config.solver.time_step_s,
-                            rest_watch=RestWatch(release) if config.event.to_rest else None)
+                            rest_watch=RestWatch(release, measure=config.event.rest_measure)
+                            if config.event.to_rest else None)
     mbs.Assemble()
     pairs.update(0.0, force=True)
     recorder.sample(mbs, 0.0)

@@ -69,6 +69,7 @@ class StepRecorder:
         self.period_s = period_s
         self._nodes = dict(nodes)
         self._mass = np.array([masses_kg[n] for n in self._nodes])
+        self._total_mass = float(self._mass.sum())
         self._inertia = np.array([inertias_kg_m2[n] for n in self._nodes])
         self._g = gravity_m_s2
         self._hold = hold
@@ -97,6 +98,7 @@ class StepRecorder:
         self.kinetic_energy_J: list[float] = []
         self.potential_energy_J: list[float] = []
         self.max_segment_speed_m_s: list[float] = []
+        self.body_cg_speed_m_s: list[float] = []
         self.refined_time_s = 0.0
         self._rows: np.ndarray | None = None
 
@@ -117,8 +119,9 @@ class StepRecorder:
             self.refined_time_s += self.period_s
         return divisor
 
-    def energies_J(self, mbs: Any) -> tuple[float, float, float]:
-        """Kinetic and potential energy of the body now (J) and its fastest segment CG speed (m/s)."""
+    def energies_J(self, mbs: Any) -> tuple[float, float, float, float]:
+        """Kinetic and potential energy of the body now (J), its fastest segment CG speed and its whole-body CG
+        speed (m/s)."""
         states = self.pairs.states
         states.read()
         rows = self._rows if self._rows is not None else \
@@ -130,7 +133,8 @@ class StepRecorder:
         spin = float(np.einsum("ij,ij->", omega, np.einsum("nij,nj->ni", self._inertia, omega)))
         kinetic = 0.5 * (float(self._mass @ speed2) + spin)
         potential = self._g * float(self._mass @ np.take(states.positions_m[:, 2], rows))
-        return kinetic, potential, math.sqrt(float(speed2.max()))
+        momentum = self._mass @ velocity
+        return kinetic, potential, math.sqrt(float(speed2.max())), math.sqrt(float(momentum @ momentum)) / self._total_mass
 
     def sample(self, mbs: Any, t: float) -> None:
         """Record the contact forces and energies now (the first call sets the initial energy)."""
@@ -142,12 +146,13 @@ class StepRecorder:
         head_road = force("head_road", t)
         self.head_road_force_N.append(head_road)
         self.road_force_N.append(force("body_road", t) + head_road)
-        kinetic, potential, fastest = self.energies_J(mbs)
+        kinetic, potential, fastest, body = self.energies_J(mbs)
         self.kinetic_energy_J.append(kinetic)
         self.potential_energy_J.append(potential)
         if len(self.kinetic_energy_J) == 1:
             self._initial_energy = kinetic + potential
         self.max_segment_speed_m_s.append(fastest)
+        self.body_cg_speed_m_s.append(body)
 
     def __call__(self, mbs: Any, t: float) -> bool:
         states = self.pairs.states
@@ -173,7 +178,7 @@ class StepRecorder:
             release(mbs, self._hold)
             self.released_at_s = t
         if self.rest_watch is not None and self.released_at_s is not None and \
-                self.rest_watch(t, self.max_segment_speed_m_s[-1]):
+                self.rest_watch(t, self.body_cg_speed_m_s[-1], self.max_segment_speed_m_s[-1]):
             return False
         self.pairs.update(t)
         if self._report and t >= self._next_report - 1e-12:

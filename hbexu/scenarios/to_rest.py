@@ -44,19 +44,37 @@ def rest_settings() -> RestSettings:
                         ground["force_N"], ground["window_before_s"], data["vehicle_phase"]["window_after_contact_s"])
 
 
-class RestWatch:
-    """Called between the solver's step chunks with the body's fastest segment CG speed: True once the body
-    has stayed slower than the rest speed for the hold time (not before the minimum time after contact)."""
+#: what must be slower than the rest speed: ``body``, the whole-body CG (its slide has ended; a limb may still
+#: settle), or ``segments``, every segment's CG (the last limb has settled too: a later and far more chaotic
+#: time, README "Any vehicle, and the whole event to rest")
+REST_MEASURES = ("body", "segments")
 
-    def __init__(self, contact_time_s: float, settings: RestSettings | None = None) -> None:
+
+def rest_criterion(measure: str, settings: RestSettings | None = None) -> str:
+    """The rest criterion in words (results.json ``rest_criterion``)."""
+    settings = settings or rest_settings()
+    what = "whole-body CG" if measure == "body" else "fastest segment CG"
+    return f"{what} below {settings.speed_m_s:g} m/s for {settings.hold_s:g} s"
+
+
+class RestWatch:
+    """Called between the solver's step chunks with the whole-body CG speed and the fastest segment CG speed:
+    True once the ``measure`` (:data:`REST_MEASURES`) has stayed slower than the rest speed for the hold time
+    (not before the minimum time after contact)."""
+
+    def __init__(self, contact_time_s: float, settings: RestSettings | None = None, measure: str = "body") -> None:
+        if measure not in REST_MEASURES:
+            raise ValueError(f"rest measure must be one of {list(REST_MEASURES)}, got {measure!r}")
         self._settings = settings or rest_settings()
+        self.measure = measure
         self._earliest = contact_time_s + self._settings.min_after_contact_s
         self._since: float | None = None
         #: simulation time from which the body stayed at rest, s (None until it is at rest)
         self.rest_time_s: float | None = None
 
-    def __call__(self, t: float, fastest_m_s: float) -> bool:
-        if t < self._earliest or fastest_m_s >= self._settings.speed_m_s:
+    def __call__(self, t: float, body_m_s: float, fastest_m_s: float) -> bool:
+        speed = body_m_s if self.measure == "body" else fastest_m_s
+        if t < self._earliest or speed >= self._settings.speed_m_s:
             self._since = None
             return False
         self._since = t if self._since is None else self._since
@@ -113,12 +131,15 @@ def body_cg_m(poses: Mapping[str, np.ndarray], masses_kg: Mapping[str, float]) -
 
 def event_metrics(channels: Mapping[str, Channel], head_acceleration_cfc1000_g: Channel,
                   poses: Mapping[str, np.ndarray], masses_kg: Mapping[str, float], geometry: VehicleGeometry,
-                  rest_time_s: float | None, ground: float | None,
+                  rest_time_s: float | None, ground: float | None, rest_measure: str = "body",
+                  fastest_segment_at_end_m_s: float | None = None,
                   settings: RestSettings | None = None) -> dict[str, Any]:
     """What the whole event adds to the results: rest, throw distance, the head's ground impact (time, speed
     and criteria) and the trajectory class. ``head_acceleration_cfc1000_g`` is the filtered resultant over the
     whole run; ``rest_time_s`` and ``ground`` (:func:`ground_impact_time_s`) are from T0 (None when the body
-    was not at rest by the end, when the head never struck the road)."""
+    was not at rest by the end, when the head never struck the road); ``rest_measure`` is the watch's
+    (:data:`REST_MEASURES`) and ``fastest_segment_at_end_m_s`` the fastest segment CG speed at the end of the run
+    (a limb still settling when the body is at rest)."""
     settings = settings or rest_settings()
     time_s = poses["time_s"]
     cg = body_cg_m(poses, masses_kg)
@@ -127,7 +148,9 @@ def event_metrics(channels: Mapping[str, Channel], head_acceleration_cfc1000_g: 
     metrics: dict[str, Any] = {
         "at_rest": rest_time_s is not None,
         "rest_time_s": rest_time_s,
-        "rest_criterion": f"fastest segment CG below {settings.speed_m_s:g} m/s for {settings.hold_s:g} s",
+        "rest_criterion": rest_criterion(rest_measure, settings),
+        "rest_measure": rest_measure,
+        "rest_fastest_segment_speed_m_s": fastest_segment_at_end_m_s,
         "throw_distance_m": float(np.hypot(*(at_end - at_contact)[:2])),
         "throw_distance_x_m": float(at_end[0] - at_contact[0]),
         "rest_position_m": at_end.tolist(),
