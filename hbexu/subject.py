@@ -11,6 +11,7 @@ damping too large for an explicit step on a small subject's light segment is red
 from __future__ import annotations
 
 from dataclasses import dataclass, field, replace
+from functools import lru_cache
 from types import MappingProxyType
 from typing import Mapping
 
@@ -135,6 +136,15 @@ def make_subject(stature_m: float = ROBBINS_AVERAGE_MALE_STATURE_M,
                  mass_kg: float = ROBBINS_AVERAGE_MALE_MASS_KG, name: str | None = None) -> Subject:
     """The GEBOD 50th-percentile male scaled to ``stature_m`` (m) and ``mass_kg`` (kg).
 
-    The defaults give the paper's Robbins (1983) average male, 1.79 m and 77 kg.
+    The defaults give the paper's Robbins (1983) average male, 1.79 m and 77 kg. A subject is immutable (its
+    arrays read-only), so one made before is handed out again (10 ms; a run asks for it twice, a study's
+    worker for every case).
     """
+    if all(isinstance(value, (int, float, str, type(None))) for value in (stature_m, mass_kg, name)):
+        return _made_subject(stature_m, mass_kg, name)
+    return scale_subject(gebod_segments(), gebod_joints(), stature_m, mass_kg, name)  # says what is wrong
+
+
+@lru_cache(maxsize=64)
+def _made_subject(stature_m: float, mass_kg: float, name: str | None) -> Subject:
     return scale_subject(gebod_segments(), gebod_joints(), stature_m, mass_kg, name)

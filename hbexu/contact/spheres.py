@@ -11,6 +11,7 @@ anthropometry: 32 rows, 1-5 spheres per segment, the limb rows serving left and 
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from functools import lru_cache
 from types import MappingProxyType
 from typing import Mapping
 
@@ -118,7 +119,13 @@ def spheres_for_segment(subject: Subject, segment: str, rows: tuple[SphereRow, .
     return tuple(spheres)
 
 
+@lru_cache(maxsize=1)
+def _shipped_rows() -> tuple[SphereRow, ...]:
+    """The validated rows of the shipped sphere table (read once: a run asks for the spheres four times)."""
+    return sphere_rows(read_table(CONTACT_FILE))
+
+
 def contact_spheres(subject: Subject) -> Mapping[str, tuple[ContactSphere, ...]]:
     """The contact spheres of all 15 segments of ``subject``, by segment name (segment frames, m)."""
-    rows = sphere_rows(read_table(CONTACT_FILE))
+    rows = _shipped_rows()
     return MappingProxyType({name: spheres_for_segment(subject, name, rows) for name in SEGMENT_NAMES})
