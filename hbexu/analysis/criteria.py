@@ -184,15 +184,16 @@ def hic(channel: Channel, max_window_s: float = HIC15_WINDOW_S) -> HicResult:
     limit_s = window_s * (1.0 + _WINDOW_RTOL)
     starts = _possible_window_starts(t, accel_g, integral_g_s, limit_s)
 
+    # every lag up to the longest window from any start, a block of lags at a time as one (lags, starts) table:
+    # its first largest entry in (lag, start) order is the shortest, then earliest of the best windows
+    longest = int((np.searchsorted(t, t[starts] + limit_s, side="right") - 1 - starts).max(initial=0))
     best_value, best_i, best_lag = -1.0, 0, 1
-    for lag in range(1, t.size):
-        starts = starts[starts < t.size - lag]
-        values = _window_hic(t, integral_g_s, starts, lag, limit_s)
-        if not np.any(values >= 0.0):
-            break  # windows only get longer with the lag
-        i = int(np.argmax(values))
-        if values[i] > best_value:
-            best_value, best_i, best_lag = float(values[i]), int(starts[i]), lag
+    for first in range(1, longest + 1, _LAG_BLOCK):
+        lags = np.arange(first, min(first + _LAG_BLOCK, longest + 1))
+        values = _window_hic(t, integral_g_s, starts[None, :], lags[:, None], limit_s)
+        row, column = divmod(int(np.argmax(values)), values.shape[1])
+        if values[row, column] > best_value:
+            best_value, best_i, best_lag = float(values[row, column]), int(starts[column]), int(lags[row])
     return HicResult(
         value=best_value,
         t1_s=float(t[best_i]),
@@ -201,12 +202,23 @@ def hic(channel: Channel, max_window_s: float = HIC15_WINDOW_S) -> HicResult:
     )
 
 
-def _window_hic(t: np.ndarray, integral_g_s: np.ndarray, starts: np.ndarray, lag: int, limit_s: float) -> np.ndarray:
-    """HIC of the windows of ``lag`` samples from ``starts``; -1 for those longer than ``limit_s``."""
-    duration_s = t[starts + lag] - t[starts]
+#: lags of the HIC search evaluated together (a table of this many rows by the possible starts)
+_LAG_BLOCK = 64
+
+
+def _window_hic(t: np.ndarray, integral_g_s: np.ndarray, starts: np.ndarray, lag: np.ndarray | int,
+                limit_s: float) -> np.ndarray:
+    """HIC of the windows of ``lag`` samples from ``starts`` (arrays that broadcast); -1 for those longer than
+    ``limit_s`` or running past the record."""
+    end = starts + lag
+    inside = end < t.size
+    end = np.where(inside, end, starts)
+    duration_s = t[end] - t[starts]
     # Clip rounding noise of the cumulative sum, so flat zero stretches give 0, not NaN.
-    area_g_s = np.maximum(integral_g_s[starts + lag] - integral_g_s[starts], 0.0)
-    return np.where(duration_s <= limit_s, duration_s * (area_g_s / duration_s) ** 2.5, -1.0)
+    area_g_s = np.maximum(integral_g_s[end] - integral_g_s[starts], 0.0)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        value = duration_s * (area_g_s / duration_s) ** 2.5
+    return np.where(inside & (duration_s <= limit_s), value, -1.0)
 
 
 def _possible_window_starts(t: np.ndarray, accel_g: np.ndarray, integral_g_s: np.ndarray,
