@@ -122,7 +122,8 @@ def add_penalty_joint_load(mbs: Any, spec: JointSpec, penalty: JointPenalty, par
 
 
 def penalty_connector_outputs(spec: JointSpec, penalty: JointPenalty, parent: tuple[np.ndarray, ...],
-                              child: tuple[np.ndarray, ...]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+                              child: tuple[np.ndarray, ...], angle_rad: np.ndarray | None = None
+                              ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """A penalty joint's connector outputs from its segments' motion, as Exudyn's
     ``ObjectConnectorRigidBodySpringDamper`` (intrinsic formulation) computes them: the mid-frame (n, 3, 3) and
     ``ForceLocal``, ``TorqueLocal`` (n, 3) in it.
@@ -133,7 +134,7 @@ def penalty_connector_outputs(spec: JointSpec, penalty: JointPenalty, parent: tu
     logarithm: rotation vector ``phi`` of ``A0^T A1`` and displacement ``u`` with ``T(phi)^T u = A0^T (p1 - p0)``,
     ``T(phi) = I - (1 - cos|phi|)/|phi|^2 [phi] + (|phi| - sin|phi|)/|phi|^3 [phi]^2`` (Exudyn's ``TExpSO3``);
     the mid-frame is ``A0 exp(phi / 2)``; the velocities are the markers' relative velocity and angular velocity
-    in it.
+    in it. ``angle_rad``, when given, is ``phi`` (the joint-angle channel, worked out once for both).
     """
     def marker(state: tuple[np.ndarray, ...], offset: np.ndarray) -> tuple[np.ndarray, ...]:
         position, rotation, velocity, omega_local = state
@@ -143,7 +144,7 @@ def penalty_connector_outputs(spec: JointSpec, penalty: JointPenalty, parent: tu
 
     p0, a0, v0, w0 = marker(parent, np.asarray(spec.parent_position_m, dtype=float))
     p1, a1, v1, w1 = marker(child, np.asarray(spec.child_position_m, dtype=float))
-    phi = matrix_to_rotation_vector(a0.transpose(0, 2, 1) @ a1)
+    phi = matrix_to_rotation_vector(a0.transpose(0, 2, 1) @ a1) if angle_rad is None else angle_rad
     relative = np.einsum("nji,nj->ni", a0, p1 - p0)
     angle = np.linalg.norm(phi, axis=1)[:, None, None]
     skew = np.zeros((len(phi), 3, 3))
@@ -197,8 +198,8 @@ def add_joint_load_sensors(mbs: Any, spec: JointSpec, formulation: Formulation |
 
 def joint_load_on_child(sensors: JointLoadSensors | PenaltyJointLoad, stored: Callable[[Any], np.ndarray],
                         parent_rotation: np.ndarray, child_rotation: np.ndarray,
-                        parent_position_m: np.ndarray | None = None, child_position_m: np.ndarray | None = None
-                        ) -> tuple[np.ndarray, np.ndarray]:
+                        parent_position_m: np.ndarray | None = None, child_position_m: np.ndarray | None = None,
+                        angle_rad: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
     """Force (N) and moment about the joint centre (N m) that the parent exerts on the child, global axes, (n, 3)
     each.
 
@@ -210,6 +211,9 @@ def joint_load_on_child(sensors: JointLoadSensors | PenaltyJointLoad, stored: Ca
         Segment rotation matrices (segment frame to global) of the parent and the child.
     parent_position_m, child_position_m : (n, 3) float
         Segment CG positions, global frame (needed for a :class:`PenaltyJointLoad`).
+    angle_rad : (n, 3) float, optional
+        The joint angle (rotation vector of the child's rotation relative to the parent's), if it is known
+        already: a :class:`PenaltyJointLoad` needs it.
     """
     if isinstance(sensors, PenaltyJointLoad):
         if parent_position_m is None or child_position_m is None:
@@ -223,7 +227,7 @@ def joint_load_on_child(sensors: JointLoadSensors | PenaltyJointLoad, stored: Ca
         parent_sensor, child_sensor = sensors.velocity_sensors
         mid, force, torque = penalty_connector_outputs(
             sensors.spec, sensors.penalty, motion(parent_position_m, parent_rotation, parent_sensor),
-            motion(child_position_m, child_rotation, child_sensor))
+            motion(child_position_m, child_rotation, child_sensor), angle_rad)
         return -np.einsum("nij,nj->ni", mid, force), -np.einsum("nij,nj->ni", mid, torque)
     frames = {"parent": np.einsum("nij,jk->nik", parent_rotation, sensors.marker_rotation),
               "child": np.einsum("nij,jk->nik", child_rotation, sensors.marker_rotation)}

@@ -124,13 +124,16 @@ def collect_channels(mbs: Any, system: ImpactSystem) -> tuple[dict[str, Channel]
         else np.zeros((count, 3))
     add("head_velocity_relative_to_vehicle", "m/s", head_velocity)
 
+    # joint angles: the rotation vector of each child relative to its parent (the penalty loads need them too)
+    angles = {name: matrix_to_rotation_vector(rotations[joint.parent].transpose(0, 2, 1) @ rotations[joint.child])
+              for name, joint in subject.joints.items()}
     on_child = {}
     for cell in LOAD_CELLS:
         joint = subject.joints[cell.joint]
         force, moment = joint_load_on_child(system.joint_loads[cell.joint],
                                             lambda sensor: mbs.GetSensorStoredData(sensor)[:count, 1:],
                                             rotations[joint.parent], rotations[joint.child],
-                                            positions[joint.parent], positions[joint.child])
+                                            positions[joint.parent], positions[joint.child], angles[cell.joint])
         on_child[cell.joint] = force
         below_on_above = 1.0 if cell.parent_is_below else -1.0
         add(f"{cell.name}_force_j211", "N", below_on_above * to_j211(force, rotations[cell.segment]))
@@ -158,9 +161,8 @@ def collect_channels(mbs: Any, system: ImpactSystem) -> tuple[dict[str, Channel]
     head_sphere = contact_spheres(subject)["head"][0].centre_m
     add("head_sphere_relative_to_vehicle", "m", channels["head_position_relative_to_vehicle"].values +
         np.einsum("nij,j->ni", rotations["head"], head_sphere))
-    for name, joint in subject.joints.items():
-        relative = rotations[joint.parent].transpose(0, 2, 1) @ rotations[joint.child]
-        add(f"{name}_angle", "rad", matrix_to_rotation_vector(relative))  # vectorised over the samples
+    for name in subject.joints:
+        add(f"{name}_angle", "rad", angles[name])
 
     zero = find_time_zero(time_s, channels["body_contact_force_global"].values)
     interval = system.config.solver.steps_per_sample * system.config.solver.time_step_s
