@@ -131,7 +131,7 @@ def test_the_vehicle_phase_ends_after_the_vehicle_contact_and_before_the_ground_
 
 
 def test_rest_needs_the_hold_time_below_the_speed_and_not_too_early():
-    settings = RestSettings(speed_m_s=0.1, hold_s=0.1, min_after_contact_s=0.5, default_end_time_s=5.0,
+    settings = RestSettings(speed_m_s=0.1, body_speed_m_s=0.1, hold_s=0.1, min_after_contact_s=0.5, default_end_time_s=5.0,
                             ground_force_N=10.0, window_before_s=0.005, window_after_contact_s=0.005)
     watch = RestWatch(0.03, settings)
     assert not watch(0.2, 0.0, 0.0)  # before the body can have been thrown
@@ -150,7 +150,7 @@ def test_the_rest_time_is_that_of_the_body_not_of_its_last_limb(van):
     """After the ground impact the body tumbles and slides; a micrometre to the side at the start changes which
     limb falls where at the end. The van at 28 km/h: the time its last segment settled moved by 0.27 s (3.19 ->
     2.92 s, README); the whole-body CG's rest, the end of its slide, and the throw hardly move. The segments
-    measure waits for the last limb as well: never sooner."""
+    measure waits for the last limb as well: here 0.6 s later, the body's CG by then a centimetre further."""
     config = van.config
     moved = simulate_pedestrian_van(config.replace(vehicle={"lateral_offset_m": 1e-6}))
     limbs = simulate_pedestrian_van(config.replace(event={"rest_measure": "segments"}))

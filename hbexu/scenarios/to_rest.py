@@ -27,6 +27,7 @@ class RestSettings:
     """When the body is at rest and how the head's ground impact is found."""
 
     speed_m_s: float
+    body_speed_m_s: float
     hold_s: float
     min_after_contact_s: float
     default_end_time_s: float
@@ -40,7 +41,8 @@ def rest_settings() -> RestSettings:
     """The settings of ``event_to_rest.toml``."""
     data = tomllib.loads(data_text(EVENT_FILE))
     rest, ground = data["rest"], data["ground_impact"]
-    return RestSettings(rest["speed_m_s"], rest["hold_s"], rest["min_after_contact_s"], rest["default_end_time_s"],
+    return RestSettings(rest["speed_m_s"], rest["body_speed_m_s"], rest["hold_s"], rest["min_after_contact_s"],
+                        rest["default_end_time_s"],
                         ground["force_N"], ground["window_before_s"], data["vehicle_phase"]["window_after_contact_s"])
 
 
@@ -53,13 +55,14 @@ REST_MEASURES = ("body", "segments")
 def rest_criterion(measure: str, settings: RestSettings | None = None) -> str:
     """The rest criterion in words (results.json ``rest_criterion``)."""
     settings = settings or rest_settings()
-    what = "whole-body CG" if measure == "body" else "fastest segment CG"
-    return f"{what} below {settings.speed_m_s:g} m/s for {settings.hold_s:g} s"
+    if measure == "body":
+        return f"whole-body CG below {settings.body_speed_m_s:g} m/s for {settings.hold_s:g} s"
+    return f"fastest segment CG below {settings.speed_m_s:g} m/s for {settings.hold_s:g} s"
 
 
 class RestWatch:
     """Called between the solver's step chunks with the whole-body CG speed and the fastest segment CG speed:
-    True once the ``measure`` (:data:`REST_MEASURES`) has stayed slower than the rest speed for the hold time
+    True once the ``measure`` (:data:`REST_MEASURES`) has stayed slower than its rest speed for the hold time
     (not before the minimum time after contact)."""
 
     def __init__(self, contact_time_s: float, settings: RestSettings | None = None, measure: str = "body") -> None:
@@ -73,8 +76,9 @@ class RestWatch:
         self.rest_time_s: float | None = None
 
     def __call__(self, t: float, body_m_s: float, fastest_m_s: float) -> bool:
-        speed = body_m_s if self.measure == "body" else fastest_m_s
-        if t < self._earliest or speed >= self._settings.speed_m_s:
+        speed, limit = (body_m_s, self._settings.body_speed_m_s) if self.measure == "body" else \
+            (fastest_m_s, self._settings.speed_m_s)
+        if t < self._earliest or speed >= limit:
             self._since = None
             return False
         self._since = t if self._since is None else self._since
