@@ -131,8 +131,9 @@ def test_the_vehicle_phase_ends_after_the_vehicle_contact_and_before_the_ground_
 
 
 def test_rest_needs_the_hold_time_below_the_speed_and_not_too_early():
-    settings = RestSettings(speed_m_s=0.1, body_speed_m_s=0.1, hold_s=0.1, min_after_contact_s=0.5, default_end_time_s=5.0,
-                            ground_force_N=10.0, window_before_s=0.005, window_after_contact_s=0.005)
+    settings = RestSettings(speed_m_s=0.1, body_speed_m_s=0.1, hold_s=0.1, min_after_contact_s=0.5,
+                            default_end_time_s=5.0, ground_force_N=10.0, window_before_s=0.005,
+                            window_after_contact_s=0.005)
     watch = RestWatch(0.03, settings)
     assert not watch(0.2, 0.0, 0.0)  # before the body can have been thrown
     times = np.arange(0.6, 0.8, 0.001)

@@ -134,7 +134,8 @@ class StepRecorder:
         kinetic = 0.5 * (float(self._mass @ speed2) + spin)
         potential = self._g * float(self._mass @ np.take(states.positions_m[:, 2], rows))
         momentum = self._mass @ velocity
-        return kinetic, potential, math.sqrt(float(speed2.max())), math.sqrt(float(momentum @ momentum)) / self._total_mass
+        body_speed = math.sqrt(float(momentum @ momentum)) / self._total_mass
+        return kinetic, potential, math.sqrt(float(speed2.max())), body_speed
 
     def sample(self, mbs: Any, t: float) -> None:
         """Record the contact forces and energies now (the first call sets the initial energy)."""
