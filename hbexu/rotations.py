@@ -53,10 +53,11 @@ def rotation_vector_to_matrix(rotation_vector_rad: ArrayLike) -> NDArray[np.floa
     return matrix.reshape(v.shape[:-1] + (3, 3))
 
 
-def euler_parameters_to_matrix(parameters: ArrayLike) -> NDArray[np.float64]:
-    """Rotation matrices of Euler parameters (e0 the scalar part; normalised here): (n, 4) -> (n, 3, 3)."""
+def euler_parameters_to_matrix(parameters: ArrayLike, normalised: bool = False) -> NDArray[np.float64]:
+    """Rotation matrices of Euler parameters (e0 the scalar part; normalised here unless ``normalised`` says they
+    are): (n, 4) -> (n, 3, 3)."""
     e = np.asarray(parameters, dtype=float)
-    e0, e1, e2, e3 = (e / np.linalg.norm(e, axis=-1, keepdims=True)).T
+    e0, e1, e2, e3 = (e if normalised else e / np.linalg.norm(e, axis=-1, keepdims=True)).T
     return np.stack([
         np.stack([e0 * e0 + e1 * e1 - e2 * e2 - e3 * e3, 2 * (e1 * e2 - e0 * e3), 2 * (e1 * e3 + e0 * e2)], -1),
         np.stack([2 * (e1 * e2 + e0 * e3), e0 * e0 - e1 * e1 + e2 * e2 - e3 * e3, 2 * (e2 * e3 - e0 * e1)], -1),

@@ -89,12 +89,13 @@ class NodeStates:
         self.coordinates = np.asarray(self._mbs.systemData.GetODE2Coordinates())
         q = self.coordinates[self._columns] + self._reference
         q_t = np.asarray(self._mbs.systemData.GetODE2Coordinates_t())[self._columns]
-        self.positions_m, self.rotations = rigid_node_poses(q)
         self.velocities_m_s = q_t[:, :3]
         if self._size == 6:
+            self.positions_m, self.rotations = rigid_node_poses(q)
             self.angular_velocities_local_rad_s = q_t[:, 3:]
         else:
-            e = q[:, 3:] / np.linalg.norm(q[:, 3:], axis=1)[:, None]
+            e = q[:, 3:] / np.linalg.norm(q[:, 3:], axis=-1, keepdims=True)  # normalised once, for both
+            self.positions_m, self.rotations = q[:, :3], euler_parameters_to_matrix(e, normalised=True)
             e0, e1, e2, e3 = e.T
             g = np.stack([np.stack([-e1, e0, e3, -e2], 1), np.stack([-e2, -e3, e0, e1], 1),
                           np.stack([-e3, e2, -e1, e0], 1)], 1)  # (n, 3, 4): body-frame G of Euler parameters
