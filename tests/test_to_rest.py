@@ -239,3 +239,13 @@ def test_the_convergence_check_of_a_run_to_rest_covers_the_whole_event(van):
         assert at_h == van.metrics[key]
         assert check["event_change_relative"][key] == pytest.approx(at_half / at_h - 1.0)
     assert check["event"]["ground_impact_time_s"][1] > 0.3  # the half-step run reached the ground too
+
+
+def test_a_rest_measure_without_a_run_to_rest_is_an_error_naming_both(tmp_path, capsys):
+    from hbexu.cli import main
+
+    out = tmp_path / "suv"
+    assert main(["simulate", "pedestrian-vehicle", "--vehicle", "suv", "--rest-measure", "segments", "--out",
+                 str(out)]) == 2
+    assert "rest_measure = 'segments' needs to_rest = true" in capsys.readouterr().err
+    assert not out.exists()  # nothing half-written
