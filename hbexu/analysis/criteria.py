@@ -182,11 +182,12 @@ def hic(channel: Channel, max_window_s: float = HIC15_WINDOW_S) -> HicResult:
     t = channel.time_s
     integral_g_s = np.concatenate(([0.0], np.cumsum(0.5 * (accel_g[1:] + accel_g[:-1]) * np.diff(t))))
     limit_s = window_s * (1.0 + _WINDOW_RTOL)
-    starts = _possible_window_starts(t, accel_g, integral_g_s, limit_s)
+    last = np.searchsorted(t, t + limit_s, side="right") - 1  # the last sample of the longest window from each
+    starts = _possible_window_starts(t, accel_g, integral_g_s, limit_s, last)
 
     # every lag up to the longest window from any start, a block of lags at a time as one (lags, starts) table:
     # its first largest entry in (lag, start) order is the shortest, then earliest of the best windows
-    longest = int((np.searchsorted(t, t[starts] + limit_s, side="right") - 1 - starts).max(initial=0))
+    longest = int((last[starts] - starts).max(initial=0))
     best_value, best_i, best_lag = -1.0, 0, 1
     for first in range(1, longest + 1, _LAG_BLOCK):
         lags = np.arange(first, min(first + _LAG_BLOCK, longest + 1))
@@ -222,8 +223,9 @@ def _window_hic(t: np.ndarray, integral_g_s: np.ndarray, starts: np.ndarray, lag
 
 
 def _possible_window_starts(t: np.ndarray, accel_g: np.ndarray, integral_g_s: np.ndarray,
-                            limit_s: float) -> np.ndarray:
-    """The samples at which a window with the largest HIC can start (indices, ascending).
+                            limit_s: float, last: np.ndarray) -> np.ndarray:
+    """The samples at which a window with the largest HIC can start (indices, ascending); ``last`` is the last
+    sample of the longest window from each sample.
 
     A window's average is at most the largest sample in it, so a window from t1 is worth at most
     ``limit_s * M(t1)^2.5``, M(t1) the largest sample up to ``limit_s`` later; a start whose bound is below the
@@ -233,7 +235,6 @@ def _possible_window_starts(t: np.ndarray, accel_g: np.ndarray, integral_g_s: np
     n = t.size
     if n < 3:
         return np.arange(n)
-    last = np.searchsorted(t, t + limit_s, side="right") - 1  # the last sample of the longest window from each
     count = last - np.arange(n) + 1
     level = np.floor(np.log2(count)).astype(np.int64)
     # running maxima of 2^k samples from each sample, level by level (one level in memory): M(t1) is the larger
