@@ -13,7 +13,9 @@ what the computation gave (float64 arrays, stored uncompressed).
 Where: ``$HBEXU_CACHE_DIR`` if set (set but empty: no cache), else ``$XDG_CACHE_HOME/hbexu`` or
 ``~/.cache/hbexu``. The cache only saves time: a folder that cannot be created or written (read-only, full;
 warned about once per process, and still read: a cluster's jobs can share a read-only cache) and an
-unreadable, foreign or damaged entry are warned about (:class:`CacheWarning`) and the value is computed; only
+unreadable, foreign or damaged entry are warned about (:class:`CacheWarning`) and the value is computed; a
+process that asks for a settled stance while another one settles it waits for it and reads it (a study's workers
+all need the same subject when they start: one settles it); only
 an ``HBEXU_CACHE_DIR`` that names an existing file is an error (it was set by hand). Each kind keeps its :data:`MAX_ENTRIES_PER_KIND` most recently used entries (:func:`prune`). Delete the folder to empty it.
 """
 
@@ -174,38 +176,114 @@ ORPHAN_AGE_S = 3600.0
 
 def prune(folder: Path, keep: int | None = None) -> int:
     """Delete all but the ``keep`` (default :data:`MAX_ENTRIES_PER_KIND`) most recently used entries of one
-    kind's ``folder``, and the temporary files that writers killed before renaming them left there (older than
-    :data:`ORPHAN_AGE_S`); returns how many entries and orphans were deleted."""
+    kind's ``folder``, and the temporary files and entry locks that writers killed before renaming them left there
+    (older than :data:`ORPHAN_AGE_S`); returns how many entries and orphans were deleted."""
     keep = MAX_ENTRIES_PER_KIND if keep is None else keep
     try:
         found = [(entry.stat().st_mtime, entry.name, entry.path) for entry in os.scandir(folder)]
     except OSError:
         return 0
     entries = sorted((mtime, path) for mtime, name, path in found if name.endswith(".npz"))
-    orphans = [path for mtime, name, path in found
-               if name.startswith(".") and name.endswith(".tmp") and mtime < time.time() - ORPHAN_AGE_S]
+    orphans = [path for mtime, name, path in found if mtime < time.time() - ORPHAN_AGE_S
+               and (name.startswith(".") and name.endswith(".tmp") or name.endswith(".lock"))]
     doomed = [path for _, path in entries[:max(len(entries) - keep, 0)]] + orphans
     for name in doomed:
         Path(name).unlink(missing_ok=True)
     return len(doomed)
 
 
+#: how long a process waits for another one computing the same entry, s (a settling takes about a second), and
+#: how often it looks; after that it computes the entry itself
+LOCK_WAIT_S = 60.0
+LOCK_POLL_S = 0.005
+
+
+class _EntryLock:
+    """Held while an entry is computed: a process missing the same entry meanwhile (every worker of a study settles
+    the same subject when it starts) waits for it and then reads it instead of computing it again (``flock`` on
+    ``<entry>.lock``, which the kernel releases when a holder is killed). No lock, and each process computes,
+    where ``fcntl`` is missing (Windows), the folder is not writable or the wait exceeds :data:`LOCK_WAIT_S`."""
+
+    def __init__(self, folder: Path, key: str) -> None:
+        self.path = _entry_path(folder, key).with_suffix(".lock")
+        self._handle = None
+        #: whether another process held the lock when this one asked (it may have stored the entry meanwhile)
+        self.waited = False
+
+    def __enter__(self) -> "_EntryLock":
+        try:
+            import fcntl
+
+            try:
+                handle = open(self.path, "a")
+            except FileNotFoundError:  # the kind's first entry
+                self.path.parent.mkdir(parents=True, exist_ok=True)
+                handle = open(self.path, "a")
+        except (ImportError, OSError):
+            return self
+        deadline = time.monotonic() + LOCK_WAIT_S
+        while True:
+            try:
+                fcntl.flock(handle, fcntl.LOCK_EX | fcntl.LOCK_NB)
+                self._handle = handle
+                return self
+            except BlockingIOError:
+                self.waited = True
+                if time.monotonic() > deadline:
+                    break
+                time.sleep(LOCK_POLL_S)
+            except OSError:  # a file system without locks
+                break
+        handle.close()
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        if self._handle is not None:
+            # unlinked before the release (a waiter then finds the entry, a newcomer the entry or no lock file), if
+            # it is still this lock's file: a process that waited on it may find a newer one there
+            try:
+                if os.stat(self.path).st_ino == os.fstat(self._handle.fileno()).st_ino:
+                    self.path.unlink()
+            except OSError:
+                pass
+            self._handle.close()
+
+
 def cached(kind: str, inputs: str, compute: Callable[[], T], to_arrays: Callable[[T], Mapping[str, np.ndarray]],
-           from_arrays: Callable[[Mapping[str, np.ndarray]], T]) -> T:
+           from_arrays: Callable[[Mapping[str, np.ndarray]], T], wait_for_others: bool = False) -> T:
     """The value stored under ``kind`` and ``inputs`` (see :func:`cache_key`), or ``compute()``, stored.
 
     ``from_arrays`` raises KeyError or ValueError for arrays that do not make a value: such an entry is warned
-    about and computed again."""
-    if cache_folder() is None:
+    about and computed again. With ``wait_for_others``, a process that asks for the value while another one
+    computes it waits and reads it (:class:`_EntryLock`): for values that take long (a settling, 0.5-1 s), not
+    for those the lock's 0.1 ms would be a large part of (a contact-law fit, 0.5 ms)."""
+    folder = cache_folder()
+    if folder is None:
         return compute()  # no key either (the fingerprint reads every package file)
     key = cache_key(kind, inputs)
+    found = _stored_value(kind, key, from_arrays)
+    if found:
+        return found[0]
+    if not wait_for_others:
+        value = compute()
+        store_arrays(key, to_arrays(value))
+        return value
+    with _EntryLock(folder, key) as lock:
+        found = _stored_value(kind, key, from_arrays) if lock.waited else ()  # stored while this one waited
+        if found:
+            return found[0]
+        value = compute()
+        store_arrays(key, to_arrays(value))
+    return value
+
+
+def _stored_value(kind: str, key: str, from_arrays: Callable[[Mapping[str, np.ndarray]], T]) -> tuple[T] | tuple[()]:
+    """``(value,)`` from the entry of ``key``, or ``()`` when there is none that makes a value (warned about)."""
     stored = load_arrays(key)
     if stored is not None:
         try:
-            return from_arrays(stored)
+            return (from_arrays(stored),)
         except (KeyError, ValueError) as error:
             warnings.warn(f"ignored a damaged {kind} cache entry ({error}); computing it again", CacheWarning,
-                          stacklevel=2)
-    value = compute()
-    store_arrays(key, to_arrays(value))
-    return value
+                          stacklevel=3)
+    return ()

@@ -7,6 +7,7 @@ from __future__ import annotations
 import os
 import subprocess
 import sys
+import time
 from pathlib import Path
 
 import numpy as np
@@ -287,9 +288,9 @@ def test_the_cache_keeps_the_most_recently_used_entries_of_a_kind(tmp_path, monk
 
 
 def test_pruning_deletes_the_temporary_files_of_killed_writers(tmp_path):
-    """A store killed between writing its temporary file and renaming it leaves ``.<entry>.<random>.tmp``:
-    pruning deletes those older than ORPHAN_AGE_S, not a younger one (a store may be writing it now), and no
-    entry."""
+    """A store killed between writing its temporary file and renaming it leaves ``.<entry>.<random>.tmp``, one
+    killed while computing its entry ``<entry>.lock``: pruning deletes those older than ORPHAN_AGE_S, not a
+    younger one (a store may be writing it now), and no entry."""
     import time
 
     import hbexu.cache as cache
@@ -297,10 +298,84 @@ def test_pruning_deletes_the_temporary_files_of_killed_writers(tmp_path):
     folder = tmp_path / "test-kind"
     folder.mkdir()
     entry, old, young = folder / "a.npz", folder / ".b.npz.x1.tmp", folder / ".c.npz.x2.tmp"
-    for path in (entry, old, young):
+    old_lock, young_lock = folder / "d.lock", folder / "e.lock"
+    for path in (entry, old, young, old_lock, young_lock):
         path.write_bytes(b"x")
     past = time.time() - cache.ORPHAN_AGE_S - 10
-    os.utime(old, (past, past))
-    os.utime(entry, (past, past))
-    assert cache.prune(folder, keep=5) == 1
-    assert sorted(p.name for p in folder.iterdir()) == [".c.npz.x2.tmp", "a.npz"]
+    for path in (old, entry, old_lock):
+        os.utime(path, (past, past))
+    assert cache.prune(folder, keep=5) == 2
+    assert sorted(p.name for p in folder.iterdir()) == [".c.npz.x2.tmp", "a.npz", "e.lock"]
+
+
+#: a process asking for one entry (its computation logs itself and takes a second) once the file "go" exists
+LOCK_CHILD = """
+import sys, time
+from pathlib import Path
+import numpy as np
+from hbexu import cache
+folder = Path(sys.argv[1])
+def compute():
+    with open(folder / "log", "a") as log:
+        log.write("computed\\n")
+    time.sleep(1.0)
+    return np.arange(3.0)
+while not (folder / "go").exists():
+    time.sleep(0.001)
+print(cache.cached("lock-test", "one", compute, lambda v: {"v": v}, lambda a: a["v"], wait_for_others=True).tolist())
+"""
+
+
+def test_two_processes_asking_for_the_same_entry_compute_it_once(tmp_path):
+    """Both ask at the same moment: one computes, the other waits for it and reads its entry (a study's workers
+    all settle the same subject when they start); no lock file is left."""
+    env = {**os.environ, CACHE_DIR_VARIABLE: str(tmp_path / "cache")}
+    children = [subprocess.Popen([sys.executable, "-c", LOCK_CHILD, str(tmp_path)], env=env, stdout=subprocess.PIPE,
+                                 text=True) for _ in range(2)]
+    time.sleep(1.0)  # both started, importing or polling
+    (tmp_path / "go").touch()
+    outputs = [child.communicate(timeout=120)[0] for child in children]
+    assert [child.returncode for child in children] == [0, 0]
+    assert [out.strip() for out in outputs] == ["[0.0, 1.0, 2.0]"] * 2
+    assert (tmp_path / "log").read_text() == "computed\n"
+    assert not list((tmp_path / "cache").rglob("*.lock"))
+
+
+def entry_lock_path(folder: Path, kind: str, inputs: str) -> Path:
+    import hbexu.cache as cache
+
+    return cache._entry_path(folder, cache_key(kind, inputs)).with_suffix(".lock")
+
+
+def test_a_lock_left_by_a_killed_process_does_not_hold_up_the_next(tmp_path, monkeypatch):
+    import hbexu.cache as cache
+
+    monkeypatch.setenv(CACHE_DIR_VARIABLE, str(tmp_path))
+    lock = entry_lock_path(tmp_path, "lock-test", "left")
+    lock.parent.mkdir(parents=True)
+    lock.write_text("")  # nobody holds it: the kernel released the killed holder's lock
+    started = time.monotonic()
+    value = cache.cached("lock-test", "left", lambda: np.ones(2), lambda v: {"v": v}, lambda a: a["v"],
+                         wait_for_others=True)
+    assert np.array_equal(value, np.ones(2)) and time.monotonic() - started < 0.5 and not lock.exists()
+
+
+def test_a_computation_held_up_beyond_the_wait_is_done_again(tmp_path, monkeypatch):
+    """A holder that takes longer than LOCK_WAIT_S (stopped, not killed): the next one computes the value itself
+    and leaves the holder's lock file alone."""
+    import fcntl
+
+    import hbexu.cache as cache
+
+    monkeypatch.setenv(CACHE_DIR_VARIABLE, str(tmp_path))
+    monkeypatch.setattr(cache, "LOCK_WAIT_S", 0.1)
+    lock = entry_lock_path(tmp_path, "lock-test", "held")
+    lock.parent.mkdir(parents=True)
+    with open(lock, "a") as holder:
+        fcntl.flock(holder, fcntl.LOCK_EX)
+        started = time.monotonic()
+        value = cache.cached("lock-test", "held", lambda: np.zeros(2), lambda v: {"v": v}, lambda a: a["v"],
+                             wait_for_others=True)
+        assert np.array_equal(value, np.zeros(2)) and 0.1 <= time.monotonic() - started < 1.0
+        assert lock.exists()
+    assert np.array_equal(cache.load_arrays(cache_key("lock-test", "held"))["v"], np.zeros(2))

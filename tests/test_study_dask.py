@@ -9,6 +9,7 @@ from concurrent.futures import Executor, Future, ThreadPoolExecutor
 
 import pytest
 
+from hbexu.errors import HbexuInputError
 from hbexu.report.study_section import study_section
 from hbexu.study import run_pedestrian_van_case, run_study, study_from_mapping, study_table
 from hbexu.study.command import add_sweep_command
@@ -64,6 +65,8 @@ def test_outputs_table_plots_and_study_record(speeds_run):
     record = json.loads((out / "study.json").read_text())
     assert [c["id"] for c in record["cases"]] == [c.case_id for c in study.cases]
     assert record["runs"][-1]["status"] == "finished" and record["runs"][-1]["cases_computed"] == 3
+    # the table and plots are written after the last case, a part of the study's wall time
+    assert 0 < record["runs"][-1]["outputs_wall_time_s"] == summary.outputs_wall_time_s < summary.wall_time_s
     assert "exudyn" in record["versions"]
     pyarrow = pytest.importorskip("pyarrow.parquet")
     assert pyarrow.read_table(out / "results.parquet").num_rows == 3
@@ -190,8 +193,40 @@ def test_the_study_benchmark_prints_the_throughput_of_each_worker_count(capsys):
 
     assert main(["bench", "study", "--cases", "2", "--workers", "1", "2", "--end-time", "0.01"]) == 0
     out = capsys.readouterr().out
-    assert "1 worker: " in out and "2 workers: " in out and out.count("cases/min") == 2
+    assert "each in a new process" in out and "1 worker: " in out and "2 workers: " in out
+    assert out.count("cases/min") == 2 and out.count("table and plots") == 2
     assert "2 / 1 worker: " in out and "x the throughput" in out
+
+
+def test_each_count_of_the_study_benchmark_runs_in_a_new_process(monkeypatch):
+    """A count run after another in one process would find the table's and plots' libraries imported (0.8 s of a
+    study of 8 cases); the rounds alternate the counts and give their medians."""
+    import hbexu.study.bench as bench
+
+    calls = []
+
+    def fake(workers, cases, end_time_s):
+        calls.append(workers)
+        return {"workers": workers, "cases": cases, "startup_s": 1.0, "wall_time_s": 2.0 + len(calls),
+                "cases_per_minute": 60.0 * cases / (2.0 + len(calls)), "mean_case_wall_time_s": 0.5,
+                "outputs_wall_time_s": 0.2}
+
+    monkeypatch.setattr(bench, "_in_new_process", fake)
+    rows = bench.sweep_benchmark((1, 2), 4, 0.01, rounds=2)
+    assert calls == [1, 2, 1, 2]
+    assert [r["wall_time_s"] for r in rows] == [4.0, 5.0] and rows[0]["cases_per_minute_range"] == (48.0, 80.0)
+    with pytest.raises(HbexuInputError, match="rounds must be a positive integer, got 0"):
+        bench.sweep_benchmark((1,), 4, rounds=0)
+    with pytest.raises(HbexuInputError, match="cases must be an integer in"):
+        bench.sweep_benchmark((1,), 0)
+    assert calls == [1, 2, 1, 2]  # the errors before any process
+
+
+def test_a_study_benchmark_process_that_fails_says_so():
+    import hbexu.study.bench as bench
+
+    with pytest.raises(RuntimeError, match="process for 1 worker"):
+        bench._in_new_process(1, 0, 0.01)  # 0 cases: the child's error
 
 
 def test_a_study_is_a_section_of_hbexu_report(speeds_run):

@@ -122,13 +122,20 @@ def _study_arguments(parser: argparse.ArgumentParser) -> None:
                         "20 km/h in steps of 2 km/h (8)")
     parser.add_argument("--workers", type=positive_int, nargs="+", default=[1, 2], help="worker counts (1 2)")
     parser.add_argument("--end-time", type=finite_float, default=0.3, help="simulated time per case, s (0.3)")
+    parser.add_argument("--rounds", type=positive_int, default=1, help="runs of each worker count, in turn; "
+                        "the medians are printed (1)")
 
 
 def study_lines(rows: list[dict[str, Any]]) -> list[str]:
     """What ``bench study`` prints (:func:`hbexu.study.bench.sweep_benchmark`'s rows)."""
-    lines = [f"  {row['workers']} worker{'s' if row['workers'] > 1 else ''}: {row['cases_per_minute']:.1f} "
-             f"cases/min ({row['wall_time_s']:.2f} s for {row['cases']} cases, {row['mean_case_wall_time_s']:.2f} s "
-             f"per case in its worker; cluster start-up {row['startup_s']:.1f} s, not counted)" for row in rows]
+    lines = []
+    for row in rows:
+        low, high = row["cases_per_minute_range"]
+        spread = f" (runs {low:.1f}-{high:.1f})" if row["rounds"] > 1 else ""
+        lines.append(f"  {row['workers']} worker{'s' if row['workers'] > 1 else ''}: {row['cases_per_minute']:.1f} "
+                     f"cases/min{spread}: {row['wall_time_s']:.2f} s for {row['cases']} cases, "
+                     f"{row['mean_case_wall_time_s']:.2f} s per case in its worker, table and plots "
+                     f"{row['outputs_wall_time_s']:.2f} s; cluster start-up {row['startup_s']:.1f} s, not counted")
     first = rows[0]
     lines += [f"  {row['workers']} / {first['workers']} worker{'s' if first['workers'] > 1 else ''}: "
               f"{row['cases_per_minute'] / first['cases_per_minute']:.2f} x the throughput" for row in rows[1:]]
@@ -139,8 +146,9 @@ def _study(args: argparse.Namespace) -> int:
     from hbexu.study.bench import sweep_benchmark
 
     _print(f"pedestrian-van study: {args.cases} cases of {args.end_time} s each (van speeds from 20 km/h), from "
-           f"scratch on a local Dask cluster of each worker count")
-    for line in study_lines(sweep_benchmark(args.workers, args.cases, args.end_time)):
+           f"scratch on a local Dask cluster of each worker count, each in a new process"
+           + (f"; medians of {args.rounds} rounds" if args.rounds > 1 else ""))
+    for line in study_lines(sweep_benchmark(args.workers, args.cases, args.end_time, args.rounds)):
         _print(line)
     return 0
 

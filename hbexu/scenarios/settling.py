@@ -90,7 +90,7 @@ def settle(stature_m: float, mass_kg: float, stance: str, formulation: Formulati
     ``formulation`` (or its name) must serve the ``solver`` (:func:`hbexu.assembly.formulation.formulation_for`).
 
     A stance settled before with the same inputs, constants and code is read from the disk cache
-    (:mod:`hbexu.cache`); a new one is stored there."""
+    (:mod:`hbexu.cache`); a new one is stored there, and a process asking for it meanwhile waits for it."""
     from hbexu import cache
 
     inputs = (float(stature_m), float(mass_kg), stance, formulation_for(solver, formulation).name, solver,
@@ -99,7 +99,7 @@ def settle(stature_m: float, mass_kg: float, stance: str, formulation: Formulati
     return cache.cached(CACHE_KIND, repr(inputs) + cache.module_constants(*_modules_settling_depends_on()),
                         lambda: _settle_run(stature_m, mass_kg, stance, formulation, solver, time_step_s,
                                             friction_shoe_road, restitution_foot_road, friction_regularisation_m_s),
-                        _stance_arrays, _stance_from_arrays)
+                        _stance_arrays, _stance_from_arrays, wait_for_others=True)
 
 
 def _modules_settling_depends_on() -> tuple[Any, ...]:

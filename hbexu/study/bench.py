@@ -1,13 +1,25 @@
-"""Benchmark of parameter studies: cases per minute on local Dask clusters of 1, 2, ... worker processes."""
+"""Benchmark of parameter studies: cases per minute on local Dask clusters of 1, 2, ... worker processes.
+
+Every worker count runs in a process of its own (``python -m hbexu.study.bench``): a count run after another in
+the same process would find the libraries of the study's table and plots imported already (0.8 s of a study
+of 8 cases: the first count measured paid them, the later ones not).
+"""
 
 from __future__ import annotations
 
+import json
+import statistics
+import subprocess
+import sys
 import tempfile
 import time
 from typing import Any, Sequence
 
 from hbexu.errors import HbexuInputError
 from hbexu.study.definition import Study, study_from_mapping
+
+#: what a row of :func:`sweep_benchmark` gives as the median over its rounds
+MEDIAN_KEYS = ("startup_s", "wall_time_s", "cases_per_minute", "mean_case_wall_time_s", "outputs_wall_time_s")
 
 
 def speed_study(cases: int, end_time_s: float = 0.3) -> Study:
@@ -20,18 +32,19 @@ def speed_study(cases: int, end_time_s: float = 0.3) -> Study:
                                "sampling": {"method": "list"}}, "benchmark study")
 
 
-def sweep_benchmark(workers: Sequence[int] = (1, 2), cases: int = 8, end_time_s: float = 0.3) -> list[dict[str, Any]]:
-    """Run the same study from scratch on a local Dask cluster of each worker count (each with an empty
-    settled-stance cache, :mod:`hbexu.cache`: every worker settles the subject once, as a first run does).
+def study_throughput(workers: int, cases: int = 8, end_time_s: float = 0.3) -> dict[str, Any]:
+    """Run the benchmark study once, in this process, on a new local Dask cluster of ``workers`` processes with
+    an empty settled-stance cache (:mod:`hbexu.cache`: every worker settles the subject once, as a first run
+    does).
 
     Returns
     -------
-    list of dict
-        Per worker count: ``workers``, ``cases``, ``startup_s`` (cluster start and imports on the workers, s),
-        ``wall_time_s`` (the study, s), ``cases_per_minute`` (without the start-up) and
-        ``mean_case_wall_time_s`` (one case in its worker: build, solve, post-processing, s).
+    dict
+        ``workers``, ``cases``, ``startup_s`` (cluster start and imports on the workers, s), ``wall_time_s``
+        (the study, s), ``cases_per_minute`` (without the start-up), ``mean_case_wall_time_s`` (one case in its
+        worker: build, solve, post-processing, s) and ``outputs_wall_time_s`` (the table and plots after the
+        last case, s).
     """
-    import json
     import os
 
     from hbexu.cache import CACHE_DIR_VARIABLE
@@ -40,24 +53,64 @@ def sweep_benchmark(workers: Sequence[int] = (1, 2), cases: int = 8, end_time_s:
     from hbexu.study.store import case_path
 
     study = speed_study(cases, end_time_s)
-    rows = []
     previous = os.environ.get(CACHE_DIR_VARIABLE)
-    for count in workers:
-        started = time.perf_counter()
-        with tempfile.TemporaryDirectory() as cache, tempfile.TemporaryDirectory() as directory:
-            os.environ[CACHE_DIR_VARIABLE] = cache  # the workers inherit it when they start
-            try:
-                with dask_executor(workers=count) as executor:
-                    startup = time.perf_counter() - started
-                    summary = run_study(study, directory, executor)
-            finally:
-                if previous is None:
-                    os.environ.pop(CACHE_DIR_VARIABLE, None)
-                else:
-                    os.environ[CACHE_DIR_VARIABLE] = previous
-            case_times = [json.loads(case_path(directory, c.case_id).read_text())["case_wall_time_s"]
-                          for c in study.cases]
-        rows.append({"workers": count, "cases": len(study.cases), "startup_s": startup,
-                     "wall_time_s": summary.wall_time_s, "cases_per_minute": summary.cases_per_minute,
-                     "mean_case_wall_time_s": sum(case_times) / len(case_times)})
+    started = time.perf_counter()
+    with tempfile.TemporaryDirectory() as cache, tempfile.TemporaryDirectory() as directory:
+        os.environ[CACHE_DIR_VARIABLE] = cache  # the workers inherit it when they start
+        try:
+            with dask_executor(workers=workers) as executor:
+                startup = time.perf_counter() - started
+                summary = run_study(study, directory, executor)
+        finally:
+            if previous is None:
+                os.environ.pop(CACHE_DIR_VARIABLE, None)
+            else:
+                os.environ[CACHE_DIR_VARIABLE] = previous
+        case_times = [json.loads(case_path(directory, c.case_id).read_text())["case_wall_time_s"]
+                      for c in study.cases]
+    return {"workers": workers, "cases": len(study.cases), "startup_s": startup, "wall_time_s": summary.wall_time_s,
+            "cases_per_minute": summary.cases_per_minute, "mean_case_wall_time_s": sum(case_times) / len(case_times),
+            "outputs_wall_time_s": summary.outputs_wall_time_s}
+
+
+def _in_new_process(workers: int, cases: int, end_time_s: float) -> dict[str, Any]:
+    """:func:`study_throughput` in a new Python process."""
+    command = [sys.executable, "-m", "hbexu.study.bench", str(workers), str(cases), repr(end_time_s)]
+    done = subprocess.run(command, capture_output=True, text=True)
+    if done.returncode != 0:
+        last = (done.stderr.strip().splitlines() or ["no message"])[-1]
+        raise RuntimeError(f"the study benchmark's process for {workers} worker(s) failed (exit code "
+                           f"{done.returncode}): {last}")
+    return json.loads(done.stdout.strip().splitlines()[-1])
+
+
+def sweep_benchmark(workers: Sequence[int] = (1, 2), cases: int = 8, end_time_s: float = 0.3,
+                    rounds: int = 1) -> list[dict[str, Any]]:
+    """Run the same study from scratch for each worker count, each in a new process
+    (:func:`study_throughput`), the counts in turn for ``rounds`` rounds (a drift of the machine's speed falls
+    on all of them).
+
+    Returns
+    -------
+    list of dict
+        Per worker count: ``workers``, ``cases``, ``rounds``, the median over the rounds of each of
+        :data:`MEDIAN_KEYS`, and ``cases_per_minute_range`` (lowest, highest).
+    """
+    if isinstance(rounds, bool) or not isinstance(rounds, int) or rounds < 1:
+        raise HbexuInputError(f"rounds must be a positive integer, got {rounds!r}")
+    speed_study(cases, end_time_s)  # the inputs' errors here, not in a child process
+    runs: dict[int, list[dict[str, Any]]] = {count: [] for count in workers}
+    for _ in range(rounds):
+        for count in workers:
+            runs[count].append(_in_new_process(count, cases, end_time_s))
+    rows = []
+    for count, results in runs.items():
+        rates = [r["cases_per_minute"] for r in results]
+        rows.append({"workers": count, "cases": results[0]["cases"], "rounds": rounds,
+                     **{key: statistics.median(r[key] for r in results) for key in MEDIAN_KEYS},
+                     "cases_per_minute_range": (min(rates), max(rates))})
     return rows
+
+
+if __name__ == "__main__":  # one count, for sweep_benchmark: workers, cases, end time; prints the row as JSON
+    print(json.dumps(study_throughput(int(sys.argv[1]), int(sys.argv[2]), float(sys.argv[3]))))

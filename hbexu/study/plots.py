@@ -29,6 +29,13 @@ def _positions(values: list) -> tuple[list[float], list[str] | None]:
     return [float(categories.index(str(v))) for v in values], categories
 
 
+def prepare_plotting() -> None:
+    """Import what :func:`plot_study` draws with (matplotlib's figure and Agg canvas: 0.45 s), ahead of it (the
+    study runner calls this in a thread while the cases run)."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg  # noqa: F401
+    from matplotlib.figure import Figure  # noqa: F401
+
+
 def plot_study(study: Study, table: StudyTable, plot_dir: str | Path) -> list[Path]:
     """One PNG per varied parameter, ``<parameter>.png``: the head resultant acceleration peak (CFC 1000, g)
     and HIC15 of every completed case against the parameter; returns the paths.

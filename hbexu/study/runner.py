@@ -23,6 +23,7 @@ and a new one is started.
 from __future__ import annotations
 
 import json
+import threading
 import time
 import warnings
 from concurrent.futures import CancelledError, Executor, Future, as_completed
@@ -77,6 +78,8 @@ class StudySummary:
         Wall time of this call, s (without starting the executor).
     outputs : tuple of Path
         The table files and plots written.
+    outputs_wall_time_s : float
+        Of the wall time, writing the table and the plots after the last case, s.
     """
 
     out_dir: Path
@@ -86,6 +89,7 @@ class StudySummary:
     failed: tuple[str, ...]
     wall_time_s: float
     outputs: tuple[Path, ...]
+    outputs_wall_time_s: float = 0.0
 
     @property
     def cases_per_minute(self) -> float:
@@ -99,6 +103,20 @@ def _finished(document: dict[str, Any] | None, retry_failed: bool) -> bool:
     if document.get("status") != "failed":
         return True
     return not retry_failed and document.get("failure_kind") != "executor"
+
+
+def _prepare_outputs() -> None:
+    """Import the libraries of the table and the plots (matplotlib, pyarrow and with it pandas: 0.8 s), run in a
+    thread while the cases run: after the last case every worker would otherwise wait for them. An error is
+    left to the import where the outputs are written, which raises it."""
+    from hbexu.study.plots import prepare_plotting
+    from hbexu.study.table import prepare_parquet
+
+    for prepare in (prepare_parquet, prepare_plotting):
+        try:
+            prepare()
+        except Exception:  # noqa: BLE001 - raised again, with its message, where the outputs are written
+            pass
 
 
 def _write_study_json(out_dir: Path, study: Study, runs: list[dict[str, Any]]) -> None:
@@ -197,6 +215,7 @@ def _run_locked(study: Study, out: Path, executor: Executor, progress: Callable[
                 pending.append(case)
         function = case_function or run_scenario_case
         futures.update({executor.submit(function, study.scenario, case.configuration): case for case in pending})
+        threading.Thread(target=_prepare_outputs, name="hbexu-study-outputs", daemon=True).start()
         for future in as_completed(futures):
             case = futures[future]
             error = CancelledError("the executor cancelled the case") if future.cancelled() else future.exception()
@@ -214,12 +233,14 @@ def _run_locked(study: Study, out: Path, executor: Executor, progress: Callable[
     from hbexu.study.plots import plot_study
     from hbexu.study.table import study_table, write_table
 
+    writing_started = time.perf_counter()
     table = study_table(study, out)
     outputs = write_table(table, out) + plot_study(study, table, out / "plots")
+    writing = time.perf_counter() - writing_started
     wall = time.perf_counter() - started
     failed = tuple(c.case_id for c in study.cases if statuses.get(c.case_id) == "failed")
     run_record.update(status="finished", finished=now(), wall_time_s=wall, cases_computed=len(computed),
-                      cases_resumed=len(resumed), cases_failed=len(failed),
+                      cases_resumed=len(resumed), cases_failed=len(failed), outputs_wall_time_s=writing,
                       cases_per_minute=60.0 * len(computed) / wall if wall > 0 else None)
     _write_study_json(out, study, runs + [run_record])
-    return StudySummary(out, total, tuple(computed), tuple(resumed), failed, wall, tuple(outputs))
+    return StudySummary(out, total, tuple(computed), tuple(resumed), failed, wall, tuple(outputs), writing)

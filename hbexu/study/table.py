@@ -39,6 +39,18 @@ def study_table(study: Study, out_dir: str | Path) -> StudyTable:
     return StudyTable(columns, tuple(rows))
 
 
+def prepare_parquet() -> None:
+    """Import pyarrow and make its first conversion, which imports pandas when it is installed (0.4 s in all),
+    ahead of :func:`write_table` (the study runner calls this in a thread while the cases run); nothing
+    without pyarrow."""
+    try:
+        import pyarrow as pa
+        import pyarrow.parquet  # noqa: F401
+    except ImportError:
+        return
+    pa.array([0.0])
+
+
 def write_table(table: StudyTable, out_dir: str | Path) -> list[Path]:
     """Write ``results.csv`` and, when pyarrow is importable, ``results.parquet``; returns the paths."""
     out = Path(out_dir)
