@@ -360,6 +360,43 @@ def test_a_lock_left_by_a_killed_process_does_not_hold_up_the_next(tmp_path, mon
     assert np.array_equal(value, np.ones(2)) and time.monotonic() - started < 0.5 and not lock.exists()
 
 
+#: a process that takes the lock of an entry and then computes for a minute (killed before it stores)
+HOLDING_CHILD = """
+import sys, time
+from pathlib import Path
+import numpy as np
+from hbexu import cache
+def compute():
+    Path(sys.argv[1]).touch()
+    time.sleep(60.0)
+    return np.zeros(1)
+cache.cached("lock-test", "killed", compute, lambda v: {"v": v}, lambda a: a["v"], wait_for_others=True)
+"""
+
+
+def test_a_process_killed_while_it_computes_holds_nobody_up(tmp_path, monkeypatch):
+    """SIGKILL while the entry is computed: the kernel releases the lock, the next process computes at once."""
+    import hbexu.cache as cache
+
+    cache_dir, computing = tmp_path / "cache", tmp_path / "computing"
+    child = subprocess.Popen([sys.executable, "-c", HOLDING_CHILD, str(computing)],
+                             env={**os.environ, CACHE_DIR_VARIABLE: str(cache_dir)})
+    try:
+        deadline = time.monotonic() + 60
+        while not computing.exists():
+            assert child.poll() is None and time.monotonic() < deadline
+            time.sleep(0.01)
+        assert entry_lock_path(cache_dir, "lock-test", "killed").exists()  # held now
+    finally:
+        child.kill()
+        child.wait()
+    monkeypatch.setenv(CACHE_DIR_VARIABLE, str(cache_dir))
+    started = time.monotonic()
+    value = cache.cached("lock-test", "killed", lambda: np.ones(1), lambda v: {"v": v}, lambda a: a["v"],
+                         wait_for_others=True)
+    assert np.array_equal(value, np.ones(1)) and time.monotonic() - started < 1.0
+
+
 def test_a_computation_held_up_beyond_the_wait_is_done_again(tmp_path, monkeypatch):
     """A holder that takes longer than LOCK_WAIT_S (stopped, not killed): the next one computes the value itself
     and leaves the holder's lock file alone."""
