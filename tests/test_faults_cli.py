@@ -100,6 +100,8 @@ BAD = [
     ("simulate pedestrian-van --end-time nan --out {root}/x", 2, "--end-time: must be a finite number"),
     ("simulate pedestrian-van --solver euler --out {root}/x", 2, "invalid choice: 'euler'"),
     ("bench model --repeats 0", 2, "--repeats: must be an integer >= 1, got 0"),
+    ("bench study --workers 1 99 --cases 2", 2, "--workers 99 is more than the limit of"),
+    ("bench study --rounds 0", 2, "--rounds: must be an integer >= 1, got 0"),
     ("calibrate pedestrian-van --max-evaluations 0 --out {root}/c.toml", 2, "--max-evaluations: must be an integer"),
     ("calibrate pedestrian-van --out {root}", 2, "--out .* is a folder; give a file name"),
     ("report {nohead}", 2, "the head strikes nothing within the simulated 0.05 s"),

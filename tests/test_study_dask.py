@@ -219,6 +219,8 @@ def test_each_count_of_the_study_benchmark_runs_in_a_new_process(monkeypatch):
         bench.sweep_benchmark((1,), 4, rounds=0)
     with pytest.raises(HbexuInputError, match="cases must be an integer in"):
         bench.sweep_benchmark((1,), 0)
+    with pytest.raises(HbexuInputError, match="--workers 99 is more than the limit"):
+        bench.sweep_benchmark((1, 99), 4)
     assert calls == [1, 2, 1, 2]  # the errors before any process
 
 
