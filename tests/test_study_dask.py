@@ -215,7 +215,7 @@ def test_each_count_of_the_study_benchmark_runs_in_a_new_process(monkeypatch):
     rows = bench.sweep_benchmark((1, 2), 4, 0.01, rounds=2)
     assert calls == [1, 2, 1, 2]
     assert [r["wall_time_s"] for r in rows] == [4.0, 5.0] and rows[0]["cases_per_minute_range"] == (48.0, 80.0)
-    with pytest.raises(HbexuInputError, match="rounds must be a positive integer, got 0"):
+    with pytest.raises(HbexuInputError, match="rounds must be an integer >= 1, got 0"):
         bench.sweep_benchmark((1,), 4, rounds=0)
     with pytest.raises(HbexuInputError, match="cases must be an integer in"):
         bench.sweep_benchmark((1,), 0)

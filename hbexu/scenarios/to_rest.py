@@ -15,6 +15,7 @@ from typing import Any, Mapping
 import numpy as np
 
 from hbexu.analysis import Channel, hic15, peak
+from hbexu.config import check_choice
 from hbexu.data import data_text
 from hbexu.scenarios.time_zero import CONTACT_THRESHOLD_N
 from hbexu.vehicles.profile import VehicleGeometry
@@ -66,8 +67,7 @@ class RestWatch:
     (not before the minimum time after contact)."""
 
     def __init__(self, contact_time_s: float, settings: RestSettings | None = None, measure: str = "body") -> None:
-        if measure not in REST_MEASURES:
-            raise ValueError(f"rest measure must be one of {list(REST_MEASURES)}, got {measure!r}")
+        check_choice(measure, REST_MEASURES, "rest measure")
         self._settings = settings or rest_settings()
         self.measure = measure
         self._earliest = contact_time_s + self._settings.min_after_contact_s

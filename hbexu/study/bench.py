@@ -96,11 +96,11 @@ def sweep_benchmark(workers: Sequence[int] = (1, 2), cases: int = 8, end_time_s:
         Per worker count: ``workers``, ``cases``, ``rounds``, the median over the rounds of each of
         :data:`MEDIAN_KEYS`, and ``cases_per_minute_range`` (lowest, highest).
     """
+    from hbexu.config import check_count
     from hbexu.study.executors import check_workers
 
-    if isinstance(rounds, bool) or not isinstance(rounds, int) or rounds < 1:
-        raise HbexuInputError(f"rounds must be a positive integer, got {rounds!r}")
     # the inputs' errors here, not in a child process
+    check_count(rounds, "rounds")
     speed_study(cases, end_time_s)
     for count in workers:
         check_workers(count, None)
