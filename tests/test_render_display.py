@@ -11,11 +11,12 @@ import pytest
 from hbexu.bodies.pose import SegmentPose
 from hbexu.errors import HbexuInputError
 from hbexu.kinematics import place_on_floor
-from hbexu.render.camera import VIEW_NAMES, fit_camera, view_rotation
+from hbexu.render import renderer as renderer_module
+from hbexu.render.camera import VIEW_NAMES, Camera, fit_camera, view_rotation
 from hbexu.render.command import add_render_command
-from hbexu.render.display import VirtualDisplay, display_answers, xvfb_path
+from hbexu.render.display import VirtualDisplay, display_answers, probe_display, red_box_container, xvfb_path
 from hbexu.render.motion import motion_from_poses, save_motion
-from hbexu.render.renderer import RenderSettings
+from hbexu.render.renderer import OffscreenRenderer, RenderSettings
 
 
 def test_display_probe_of_absent_displays():
@@ -33,6 +34,29 @@ def test_virtual_display_starts_answers_and_stops(monkeypatch):
         assert display_answers(display.display)
     assert not display_answers(display.display)
     assert os.environ["DISPLAY"] == ":986"
+
+
+@pytest.mark.skipif(xvfb_path() is None, reason="Xvfb is not installed (scripts/setup.sh installs it)")
+def test_opengl_is_probed_on_the_first_xvfb_of_a_process_only(monkeypatch):
+    monkeypatch.delenv("DISPLAY", raising=False)
+    monkeypatch.setattr(renderer_module, "_XVFB_WITH_OPENGL", set())
+    probed = []
+
+    def counted(display, *args, **kwargs):
+        probed.append(display)
+        return probe_display(display, *args, **kwargs)
+
+    monkeypatch.setattr(renderer_module, "probe_display", counted)
+    camera = Camera("front", view_rotation("front"), np.zeros(3), 1.0)
+    images, paths = [], []
+    for _ in range(3):
+        with OffscreenRenderer(red_box_container(), RenderSettings(width=64, height=48, backend="opengl")) as renderer:
+            images.append(renderer.image(camera))
+            paths.append(renderer.description)
+    assert [d for d in probed if d] == [paths[0].split("Xvfb ")[1].split()[0]]  # the first Xvfb only
+    assert all("Xvfb" in p and "OpenGL" in p for p in paths)
+    red = [int(((i[..., 0] > 150) & (i[..., 1] < 100)).sum()) for i in images]
+    assert red[0] > 0 and red == [red[0]] * 3 and all(np.array_equal(i, images[0]) for i in images)
 
 
 @pytest.mark.parametrize("view", VIEW_NAMES)

@@ -19,7 +19,7 @@ import subprocess
 import sys
 import time
 from dataclasses import dataclass, field
-from typing import Mapping
+from typing import Any, Mapping
 
 from hbexu.errors import HbexuInputError
 
@@ -172,11 +172,8 @@ def probe_display(display: str | None, timeout_s: float = PROBE_TIMEOUT_S,
     return result(False, f"OpenGL test render on {display} failed ({how}; X server answered '{kind}')")
 
 
-def probe_child() -> None:
-    """The round trip :func:`probe_display` runs in its child process: start Exudyn's OpenGL renderer on
-    ``$DISPLAY``, draw a red box on a white background, read the image back and check it."""
-    import numpy as np
-
+def red_box_container() -> Any:
+    """An assembled Exudyn ``SystemContainer`` of one red 1 m box at the origin (the smallest scene to render)."""
     import exudyn as exu
     import exudyn.graphics as graphics
     from exudyn.itemInterface import ObjectGround, VObjectGround
@@ -186,6 +183,15 @@ def probe_child() -> None:
     box = graphics.Brick(size=[1.0, 1.0, 1.0], color=[1.0, 0.0, 0.0, 1.0])
     mbs.AddObject(ObjectGround(name="probe_box", visualization=VObjectGround(graphicsData=[box])))
     mbs.Assemble()
+    return container
+
+
+def probe_child() -> None:
+    """The round trip :func:`probe_display` runs in its child process: start Exudyn's OpenGL renderer on
+    ``$DISPLAY``, draw a red box on a white background, read the image back and check it."""
+    import numpy as np
+
+    container = red_box_container()
     settings = container.visualizationSettings
     settings.general.graphicsUpdateInterval = 0.005
     settings.general.showSolverInformation = False

@@ -3,7 +3,8 @@
 Path selection (``backend="auto"``):
 
 1. ``DISPLAY`` is set and OpenGL works there: Exudyn's OpenGL renderer on that display;
-2. otherwise, ``Xvfb`` is on PATH: hbexu starts a private Xvfb and, if OpenGL works there, renders on it;
+2. otherwise, ``Xvfb`` is on PATH: hbexu starts a private Xvfb and, if OpenGL works there (probed on the first Xvfb
+   of a process), renders on it;
 3. otherwise: Exudyn's CPU raytracer (``RedrawAndGetImage(useRaytracer=True)``), which needs no X server.
 
 "OpenGL works" means :func:`hbexu.render.display.probe_display` saw a child process start the renderer, draw
@@ -30,6 +31,9 @@ BACKENDS: tuple[str, ...] = ("auto", "opengl", "raytracer")
 MAX_IMAGE_SIZE = 4096
 RAYTRACER_SHADOW = 0.25
 RGBA = tuple[float, float, float, float]
+#: the Xvfb executables on which OpenGL has worked in this process: a later Xvfb of the same one is not probed
+#: again (the probe's child process takes 0.6 s of the 1 s a renderer takes to start; a report starts four)
+_XVFB_WITH_OPENGL: set[str] = set()
 
 
 @dataclass(frozen=True)
@@ -152,12 +156,14 @@ class OffscreenRenderer:
                 where = f"X display {display}"
             elif display:
                 notes.append(f"DISPLAY={display}: {probe.reason}")
-            if where is None and xvfb_path() is not None:
+            executable = xvfb_path()
+            if where is None and executable is not None:
                 try:
                     self._display = VirtualDisplay(width=max(1280, self.settings.width + 64),
                                                    height=max(1024, self.settings.height + 64)).__enter__()
-                    probe = probe_display(self._display.display, timeout)
-                    if probe.works:
+                    probe = None if executable in _XVFB_WITH_OPENGL else probe_display(self._display.display, timeout)
+                    if probe is None or probe.works:
+                        _XVFB_WITH_OPENGL.add(executable)
                         where = f"Xvfb {self._display.display} started by hbexu"
                     else:
                         notes.append(f"Xvfb started by hbexu: {probe.reason}")
@@ -172,6 +178,8 @@ class OffscreenRenderer:
                     self.system_container.renderer.DoIdleTasks(waitSeconds=0.05)
                 else:
                     notes.append(f"renderer.Start() failed on {where}")
+                    if self._display is not None:  # probe the next Xvfb again
+                        _XVFB_WITH_OPENGL.discard(executable)
                     self._stop_display()
             if not self._started and requested == "opengl":
                 raise DisplayError("OpenGL rendering requested but not possible: " + "; ".join(notes))

@@ -5,7 +5,9 @@ from __future__ import annotations
 import io
 import re
 from pathlib import Path
+from typing import Any
 
+from hbexu.config import check_choice
 from hbexu.results import atomic_write_bytes
 from hbexu.study.definition import Study
 from hbexu.study_record import StudyTable
@@ -37,49 +39,65 @@ def prepare_plotting() -> None:
 
 
 def plot_study(study: Study, table: StudyTable, plot_dir: str | Path) -> list[Path]:
-    """One PNG per varied parameter, ``<parameter>.png``: the head resultant acceleration peak (CFC 1000, g)
-    and HIC15 of every completed case against the parameter; returns the paths.
-
-    Cases that share the values of the other varied parameters are joined by a line (one line per
-    combination, labelled with it); failed cases are left out (the title counts them).
-    """
-    from matplotlib.backends.backend_agg import FigureCanvasAgg
-    from matplotlib.figure import Figure
-
+    """One PNG per varied parameter, ``<parameter>.png`` (:func:`parameter_figure`); returns the paths."""
     directory = Path(plot_dir)
     directory.mkdir(parents=True, exist_ok=True)
-    completed = [i for i, status in enumerate(table.column("status")) if status == "completed"]
     paths = []
     for parameter in study.parameters:
-        others = [p.name for p in study.parameters if p is not parameter]
-        x, categories = _positions([table.column(parameter.name)[i] for i in completed])
-        groups: dict[tuple, list[int]] = {}
-        for position, row in enumerate(completed):
-            groups.setdefault(tuple(table.column(n)[row] for n in others), []).append(position)
-        figure = Figure(figsize=(9.0, 3.8), layout="constrained")
-        FigureCanvasAgg(figure)
-        panels = figure.subplots(1, len(CRITERIA))
-        for axes, (column, label) in zip(panels, CRITERIA):
-            if column in table.columns:
-                values = table.column(column)
-                for key, members in groups.items():
-                    members = sorted(members, key=x.__getitem__)
-                    axes.plot([x[m] for m in members], [values[completed[m]] for m in members],
-                              "o-" if len(members) > 1 else "o",
-                              label=", ".join(f"{n} = {v}" for n, v in zip(others, key)) or None)
-            axes.set_ylabel(label)
-            axes.set_xlabel(parameter.name if parameter.name == parameter.path else f"{parameter.name} ({parameter.path})")
-            axes.grid(True, alpha=0.3)
-            if categories is not None:
-                axes.set_xticks(range(len(categories)), categories)
-        if others and len(groups) <= MAX_LEGEND_ENTRIES and len(others) <= MAX_LEGEND_PARAMETERS:
-            panels[0].legend(fontsize="small")
-        failed = len(table.rows) - len(completed)
-        figure.suptitle(f"{study.scenario}: {len(completed)} completed case(s)"
-                        + (f"; {failed} failed or missing, not shown" if failed else ""))
         buffer = io.BytesIO()
-        figure.savefig(buffer, format="png", dpi=100)
+        parameter_figure(study, table, parameter.name).savefig(buffer, format="png", dpi=100)
         path = directory / f"{re.sub(r'[^A-Za-z0-9_.-]', '_', parameter.name)}.png"
         atomic_write_bytes(path, buffer.getvalue())
         paths.append(path)
     return paths
+
+
+def parameter_figure(study: Study, table: StudyTable, name: str) -> Any:
+    """The head resultant acceleration peak (CFC 1000, g) and HIC15 of every completed case against the varied
+    parameter ``name`` (a matplotlib Figure on the Agg canvas).
+
+    Cases that share the values of the other varied parameters are joined by a line (one line per
+    combination, labelled with it while a legend fits); where no legend fits, the lone cases (every case of a
+    random sample) are one set of points. Failed cases are left out (the title counts them).
+    """
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
+    names = tuple(p.name for p in study.parameters)
+    check_choice(name, names, "the plotted parameter")
+    parameter = study.parameters[names.index(name)]
+    completed = [i for i, status in enumerate(table.column("status")) if status == "completed"]
+    others = [p.name for p in study.parameters if p is not parameter]
+    x, categories = _positions([table.column(parameter.name)[i] for i in completed])
+    other_columns = [table.column(n) for n in others]
+    groups: dict[tuple, list[int]] = {}
+    for position, row in enumerate(completed):
+        groups.setdefault(tuple(column[row] for column in other_columns), []).append(position)
+    legend = bool(others) and 0 < len(groups) <= MAX_LEGEND_ENTRIES and len(others) <= MAX_LEGEND_PARAMETERS
+    # one artist per lone case made a 100-sample study's 16 plots take 3.5-4.9 s instead of 2.1-2.9 s
+    alone = [] if legend else sorted(members[0] for members in groups.values() if len(members) == 1)
+    lines = [(key, members) for key, members in groups.items() if legend or len(members) > 1]
+    figure = Figure(figsize=(9.0, 3.8), layout="constrained")
+    FigureCanvasAgg(figure)
+    panels = figure.subplots(1, len(CRITERIA))
+    for axes, (column, label) in zip(panels, CRITERIA):
+        if column in table.columns:
+            values = table.column(column)
+            for key, members in lines:
+                members = sorted(members, key=x.__getitem__)
+                axes.plot([x[m] for m in members], [values[completed[m]] for m in members],
+                          "o-" if len(members) > 1 else "o",
+                          label=", ".join(f"{n} = {v}" for n, v in zip(others, key)) or None)
+            if alone:
+                axes.plot([x[m] for m in alone], [values[completed[m]] for m in alone], "o", alpha=0.7)
+        axes.set_ylabel(label)
+        axes.set_xlabel(parameter.name if parameter.name == parameter.path else f"{parameter.name} ({parameter.path})")
+        axes.grid(True, alpha=0.3)
+        if categories is not None:
+            axes.set_xticks(range(len(categories)), categories)
+    if legend:
+        panels[0].legend(fontsize="small")
+    failed = len(table.rows) - len(completed)
+    figure.suptitle(f"{study.scenario}: {len(completed)} completed case(s)"
+                    + (f"; {failed} failed or missing, not shown" if failed else ""))
+    return figure
