@@ -303,6 +303,61 @@ def test_a_pair_closing_faster_than_the_margin_allows_is_switched_on_before_it_t
     assert pairs.switchings >= 1 and pairs.late_activation_m == 0.0
 
 
+def _moving_plate(mbs, height_m):
+    """A heavy plate body (no gravity) whose triangle lies ``height_m`` above the fixed one."""
+    from exudyn.itemInterface import MarkerBodyRigid, NodeRigidBodyRotVecLG, ObjectRigidBody
+
+    node = mbs.AddNode(NodeRigidBodyRotVecLG(referenceCoordinates=[0, 0, height_m, 0, 0, 0]))
+    body = mbs.AddObject(ObjectRigidBody(nodeNumber=node, mass=1e3, inertia=[1e3] * 3 + [0, 0, 0]))
+    return TriangleSurface("moving plate", mbs.AddMarker(MarkerBodyRigid(bodyNumber=body)), node, PLATE,
+                           np.array([7]))
+
+
+@pytest.mark.parametrize("fixed_margin_m, switched_on", [(None, 3), (0.008, 2)])
+def test_pairs_on_a_fixed_surface_switch_on_inside_their_own_margin(mbs, fixed_margin_m, switched_on):
+    """Three balls, each 12 mm or 6 mm from a plate: the one 12 mm above the fixed plate is switched on with
+    one 20 mm margin for all, not with 8 mm for fixed surfaces; the one 12 mm below the moving plate is switched
+    on either way (a vehicle closes at its own speed), as is the one 6 mm above the fixed plate."""
+    law = contact_law([loading_curves()["head"]], 0.5, 0.0)
+    plate, moving = _plate(mbs), _moving_plate(mbs, 1.0)
+    _, _, fixed_12 = _ball(mbs, height_m=0.05 + 0.012, velocity=(0, 0, 0), x_m=-0.5, segment="left_foot")
+    _, _, fixed_6 = _ball(mbs, height_m=0.05 + 0.006, velocity=(0, 0, 0), x_m=0.5, segment="right_foot")
+    _, _, under_moving = _ball(mbs, height_m=1.0 - 0.05 - 0.012, velocity=(0, 0, 0), segment="head")
+    pairs = PairContacts(mbs, 0.02, 1e-3, 0.1, fixed_margin_m=fixed_margin_m)
+    for ball in (fixed_12, fixed_6):
+        pairs.add_sphere_surface(ball, plate, law, "road")
+    pairs.add_sphere_surface(under_moving, moving, law, "vehicle")
+    pairs.finish()
+    mbs.Assemble()
+    pairs.update(0.0, force=True)
+    assert pairs.active_count == switched_on
+    with pytest.raises(HbexuInputError, match="margins"):
+        PairContacts(mbs, 0.02, 1e-3, 0.1, fixed_margin_m=0.0)
+
+
+def test_a_fall_onto_a_fixed_surface_inside_its_smaller_margin_rebounds_as_with_the_larger_one(mbs):
+    """A ball falling at 9 m/s (a head reaching the road) onto the fixed plate closes 9 mm a period, more than
+    an 8 mm margin: from 99 mm above it, its gap at one switching is 8.6 mm, at the next below zero (0.6 mm
+    deep without the rule for fast pairs). Measured closing that fast, it is switched on ahead and rebounds
+    exactly as with 20 mm."""
+    import exudyn as exu
+    from exudyn.itemInterface import SensorBody
+
+    rebounds = []
+    for fixed_margin_m in (None, 0.008):
+        mbs.Reset()
+        _, body, ball = _ball(mbs, height_m=0.05 + 0.099, velocity=(0, 0, -9.0))
+        pairs = PairContacts(mbs, 0.02, 1e-3, 0.1, fixed_margin_m=fixed_margin_m)
+        pairs.add_sphere_surface(ball, _plate(mbs), contact_law([loading_curves()["head"]], 0.5, 0.0), "road")
+        pairs.finish()
+        velocity = mbs.AddSensor(SensorBody(bodyNumber=body, outputVariableType=exu.OutputVariableType.Velocity,
+                                            storeInternal=True))
+        _solve(mbs, pairs, 0.03, 2.5e-5)
+        assert pairs.late_activation_m == 0.0
+        rebounds.append(mbs.GetSensorStoredData(velocity)[:, 3].max())
+    assert rebounds[0] > 2.0 and rebounds[1] == rebounds[0]
+
+
 def _two_placements(mbs, kind):
     """Two placements of one kind: pair A starts switched on and moving apart, pair B closes later (at 0.02 s)
     and is struck; returns the pair contacts and B's struck ball's body."""

@@ -54,8 +54,8 @@ class BodyContactData:
         Default coefficients of restitution by pairing (:data:`RESTITUTION_KEYS`).
     self_contact_friction : float
         Friction coefficient of segment on segment.
-    switching_period_s, switching_margin_m : float
-        Proximity switching of the pair contacts.
+    switching_period_s, switching_margin_m, switching_fixed_surface_margin_m : float
+        Proximity switching of the pair contacts (the last for pairs with a surface fixed in space).
     bottoming_fraction, bottoming_stiffness_N_per_m : float
         Where (a fraction of the sphere's radius) and how much a sphere's contact with a vehicle surface
         stiffens so that its centre never crosses the surface (a numerical stop; see the data file).
@@ -68,6 +68,7 @@ class BodyContactData:
     self_contact_friction: float
     switching_period_s: float
     switching_margin_m: float
+    switching_fixed_surface_margin_m: float
     bottoming_fraction: float
     bottoming_stiffness_N_per_m: float
 
@@ -94,6 +95,7 @@ def body_contact_data() -> BodyContactData:
         restitution=MappingProxyType(restitution), self_contact_friction=float(table["friction"]["self_contact"]),
         switching_period_s=float(table["switching"]["period_s"]),
         switching_margin_m=float(table["switching"]["margin_m"]),
+        switching_fixed_surface_margin_m=float(table["switching"]["fixed_surface_margin_m"]),
         bottoming_fraction=fraction,
         bottoming_stiffness_N_per_m=float(table["bottoming"]["stiffness_N_per_m"]))
 

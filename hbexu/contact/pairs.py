@@ -3,7 +3,8 @@
 Every sphere-triangle and sphere-sphere pairing that can ever touch is a *pair* (one per layer of its
 :class:`~hbexu.contact.laws.ContactLaw`). :meth:`PairContacts.update`, called after the steps, switches on
 every pair whose surfaces are closer than a margin and off the others, every ``period_s``. The margin
-covers the largest closing speed over that period (a pair switched on already penetrating would start
+covers the largest closing speed over that period, the vehicle's for most pairs and the body's own motion for
+those with a surface fixed in space (the road) (a pair switched on already penetrating would start
 without its impact speed; :attr:`PairContacts.late_activation_m` records the deepest such start, and runs
 check it).
 
@@ -192,18 +193,25 @@ class PairContacts:
         settled stance's sole contacts): the impact model's memory of gap, sliding and impact speed.
     reference_speed_m_s : float
         The impact speed the pairs' restitution refers to (see the notes on the damping), m/s.
+    fixed_margin_m : float, optional
+        The margin of the pairs whose surface is fixed in space (the road; default ``margin_m``), m: only the
+        body's own motion closes them, while a vehicle's pairs and those of two segments (struck apart or
+        together by it) close at the vehicle's speed. Each switched-on pair costs at every step, in contact or
+        not.
     """
 
     def __init__(self, mbs: Any, margin_m: float, period_s: float, friction_regularisation_m_s: float,
                  closing_speed_m_s: float = 15.0, initial_data: Mapping[str, Sequence[float]] | None = None,
-                 reference_speed_m_s: float = MINIMUM_IMPACT_SPEED_M_S) -> None:
+                 reference_speed_m_s: float = MINIMUM_IMPACT_SPEED_M_S, fixed_margin_m: float | None = None) -> None:
         import exudyn as exu
 
-        if not (margin_m > 0 and period_s > 0 and friction_regularisation_m_s > 0):
-            raise HbexuInputError(f"pair contacts need margin, period and friction regularisation > 0, got "
-                                  f"{margin_m}, {period_s}, {friction_regularisation_m_s}")
+        fixed_margin_m = margin_m if fixed_margin_m is None else fixed_margin_m
+        if not (margin_m > 0 and fixed_margin_m > 0 and period_s > 0 and friction_regularisation_m_s > 0):
+            raise HbexuInputError(f"pair contacts need margins, period and friction regularisation > 0, got "
+                                  f"{margin_m}, {fixed_margin_m}, {period_s}, {friction_regularisation_m_s}")
         self._mbs = mbs
         self.margin_m = float(margin_m)
+        self.fixed_margin_m = float(fixed_margin_m)
         self.period_s = float(period_s)
         self._regularisation = float(friction_regularisation_m_s)
         self.closing_speed_m_s = float(closing_speed_m_s)
@@ -348,6 +356,10 @@ class PairContacts:
         self._pairs = self._st_pairs + self._ss_pairs
         self._design_frequency = np.array(self._frequency + self._ss_frequency, dtype=float)
         self._active = np.zeros(len(self._pairs), dtype=bool)
+        fixed = np.array([self._surfaces[surface].node is None for surface in self._st_surface], dtype=bool)
+        #: each pair's switching margin, m
+        self._margins = np.concatenate([np.where(fixed, self.fixed_margin_m, self.margin_m),
+                                        np.full(len(self._ss_pairs), self.margin_m)])
         self._initial = np.array([pair.name in self._initial_data for pair in self._pairs], dtype=bool)
         self._local = np.array([s.centre_local_m for s in self._spheres]).reshape(-1, 3)
         self._nodes = list(dict.fromkeys(s.node for s in self._spheres))
@@ -542,7 +554,7 @@ class PairContacts:
         """Switch pairs on and off by proximity (always when ``force``; the initial switching also switches
         on the pairs with an initial state, in contact).
 
-        A pair is switched on inside the margin, or sooner when it closed so fast over the last period that
+        A pair is switched on inside its margin, or sooner when it closed so fast over the last period that
         it would cross the margin within :data:`FAST_PAIR_LEAD_PERIODS` periods. The next switching comes after
         ``period_s``, or later while every pair that is off is so far away that it cannot close its gap at
         ``closing_speed_m_s`` (or the fastest closing seen, if faster) before then (at most 10 periods).
@@ -553,7 +565,7 @@ class PairContacts:
         if self._gaps is not None and t > self._gaps_time:
             self._closing = (self._gaps - gaps) / (t - self._gaps_time)
         self._gaps, self._gaps_time = gaps, t
-        wanted = gaps < self.margin_m
+        wanted = gaps < self._margins
         fastest = self.closing_speed_m_s
         if self._closing is not None:
             # a pair closing faster than the margin allows for (a struck foot whipping past the other at twice

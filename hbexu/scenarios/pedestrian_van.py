@@ -36,6 +36,8 @@ from hbexu.vehicles.mesh import contact_triangles
 from hbexu.vehicles.profile import VehicleGeometry
 
 KMH_TO_M_S = 1.0 / 3.6
+#: the fastest the body's own motion closes a contact pair, m/s (the proximity switching's margins)
+BODY_CLOSING_SPEED_M_S = 5.0
 #: explicit velocity Verlet: one force evaluation per step; RK44 (four) agrees within 2 % (tests)
 DEFAULT_SOLVER = "velocity_verlet"
 #: CFC 1000 (design frequency 2077.5 Hz) needs a Nyquist frequency above it
@@ -376,14 +378,18 @@ def _heading(struck_side: str) -> float:
     return np.pi / 2 if struck_side == "left" else -np.pi / 2
 
 
-def contact_switching(config: ImpactConfig) -> tuple[float, float, float]:
-    """Margin (m), period (s) and the fastest closing speed (m/s) of the pair contacts' proximity switching
-    for this vehicle speed: the vehicle's speed plus 5 m/s of the body's own motion."""
+def contact_switching(config: ImpactConfig) -> tuple[float, float, float, float]:
+    """Margin (m), margin of the pairs with a fixed surface (the road, m), period (s) and the fastest closing
+    speed (m/s) of the pair contacts' proximity switching for this vehicle speed: each margin covers 1.5 periods
+    at its closing speed, the vehicle's speed plus the body's own motion (:data:`BODY_CLOSING_SPEED_M_S`), or
+    on a fixed surface the body's motion alone."""
     from hbexu.contact.body import body_contact_data
 
     data = body_contact_data()
-    closing = config.vehicle.speed_kmh * KMH_TO_M_S + 5.0
-    return max(data.switching_margin_m, 1.5 * closing * data.switching_period_s), data.switching_period_s, closing
+    period = data.switching_period_s
+    closing = config.vehicle.speed_kmh * KMH_TO_M_S + BODY_CLOSING_SPEED_M_S
+    return (max(data.switching_margin_m, 1.5 * closing * period),
+            max(data.switching_fixed_surface_margin_m, 1.5 * BODY_CLOSING_SPEED_M_S * period), period, closing)
 
 
 def release_time_s(config: ImpactConfig) -> float:
@@ -425,9 +431,9 @@ def build_pedestrian_van(mbs: Any, config: ImpactConfig,
     model = build_model(mbs, subject, posture, formulation=config.formulation, poses=poses)
     hold = add_model_hold(mbs, model, support_rest)
 
-    margin, period, closing = contact_switching(config)
+    margin, fixed_margin, period, closing = contact_switching(config)
     pairs = PairContacts(mbs, margin, period, contact.friction_regularisation_m_s, closing, settled.contact_data,
-                         reference_speed_m_s=config.vehicle.speed_kmh * KMH_TO_M_S)
+                         reference_speed_m_s=config.vehicle.speed_kmh * KMH_TO_M_S, fixed_margin_m=fixed_margin)
     spheres = add_body_spheres(mbs, model.bodies, model.nodes, {n: s.mass_kg for n, s in subject.segments.items()},
                                contact_spheres(subject))
     _, ground_marker, road = add_road(mbs)
