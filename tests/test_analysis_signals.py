@@ -32,6 +32,28 @@ def test_arrays_are_private_read_only_copies():
         channel.name = "other"  # type: ignore[misc]
 
 
+def test_channels_share_the_arrays_other_channels_hold_and_check_them_once():
+    """A channel built on another's time axis or values shares them (a run's 85 channels hold one time axis);
+    values of the wrong length for that axis are still refused, and an array its caller made writable again is
+    copied and checked anew."""
+    first = _channel(values=np.arange(15.0).reshape(5, 3))
+    second = first.with_values(np.ones(5), name="other")
+    third = Channel("third", "g", second.time_s, first.values)
+    assert second.time_s is first.time_s and third.time_s is first.time_s and third.values is first.values
+    with pytest.raises(ValueError, match="5 samples but time_s has 4"):
+        Channel("short", "g", np.arange(4) * 1e-4, first.values)
+    with pytest.raises(ValueError, match="4 samples but time_s has 5"):
+        Channel("short", "g", first.time_s, np.zeros(4))
+    reopened = _channel()
+    reopened.time_s.setflags(write=True)
+    reopened.time_s[2] = np.nan
+    with pytest.raises(ValueError, match=r"time_s\[2\] = nan is not finite"):
+        Channel("again", "g", reopened.time_s, np.zeros(5))
+    fresh = np.arange(5) * 1e-4
+    copied = Channel("copied", "g", fresh, np.zeros(5))
+    assert copied.time_s is not fresh and not np.shares_memory(copied.time_s, fresh)
+
+
 def test_list_input_is_accepted_as_float():
     channel = Channel("x", "m", [0.0, 0.5, 1.0], [1, 2, 3])
     assert channel.values.dtype == float

@@ -2,14 +2,16 @@
 
 A :class:`Channel` is what every other analysis function takes: a name, a unit,
 strictly increasing sample times in seconds and one value (shape ``(N,)``) or
-three components (shape ``(N, 3)``) per sample. Its arrays are private
-read-only copies, so no analysis step can change a channel behind another's
-back.
+three components (shape ``(N, 3)``) per sample. Its arrays are read-only
+copies, so no analysis step can change a channel behind another's back; a
+channel built on an array another channel holds (its time axis, its values)
+shares it, checked once: the 85 channels of a run share one time axis.
 """
 
 from __future__ import annotations
 
 import math
+import weakref
 from dataclasses import dataclass
 
 import numpy as np
@@ -22,6 +24,18 @@ from hbexu.errors import HbexuInputError
 #: uniform. Solver output times carry rounding of order 1e-15 relative; a
 #: genuinely irregular grid differs by far more.
 UNIFORM_RTOL = 1e-6
+
+
+#: the read-only time axes and values that channels hold, by id (they are checked and cannot be written: a channel
+#: built on one shares it instead of copying and checking it again)
+_HELD_TIMES: weakref.WeakValueDictionary[int, np.ndarray] = weakref.WeakValueDictionary()
+_HELD_VALUES: weakref.WeakValueDictionary[int, np.ndarray] = weakref.WeakValueDictionary()
+
+
+def _held(array: object, held: weakref.WeakValueDictionary[int, np.ndarray]) -> bool:
+    """Whether ``array`` is one that a channel holds, still read-only (a caller that made it writable again may
+    have changed it)."""
+    return isinstance(array, np.ndarray) and held.get(id(array)) is array and not array.flags.writeable
 
 
 def _as_float_array(values: ArrayLike, what: str) -> np.ndarray:
@@ -89,8 +103,9 @@ class Channel:
 
     Notes
     -----
-    Both arrays are copied and made read-only. Channels compare by identity
-    (``eq=False``): comparing arrays elementwise has no single truth value.
+    Both arrays are copied and made read-only, unless they are arrays another
+    channel holds (then shared). Channels compare by identity (``eq=False``):
+    comparing arrays elementwise has no single truth value.
     """
 
     name: str
@@ -101,8 +116,16 @@ class Channel:
     def __post_init__(self) -> None:
         name = _checks.label(self.name, "channel name")
         _checks.label(self.unit, f"channel {name!r}: unit")
+        t = self.time_s if _held(self.time_s, _HELD_TIMES) else self._checked_time(name)
+        v = self.values if _held(self.values, _HELD_VALUES) else self._checked_values(name, t)
+        if v.shape[0] != t.size:
+            raise HbexuInputError(f"channel {name!r}: values have {v.shape[0]} samples but time_s has {t.size}")
+        object.__setattr__(self, "time_s", t)
+        object.__setattr__(self, "values", v)
+
+    def _checked_time(self, name: str) -> np.ndarray:
+        """A read-only copy of the time axis given, checked (and then held)."""
         t = _as_float_array(self.time_s, f"channel {name!r}: time_s")
-        v = _as_float_array(self.values, f"channel {name!r}: values")
         if t.ndim != 1 or t.size < 2:
             raise HbexuInputError(f"channel {name!r}: time_s must be 1-D with at least 2 samples, got shape {t.shape}")
         if not np.all(np.isfinite(t)):
@@ -115,6 +138,13 @@ class Channel:
                 f"channel {name!r}: time_s must be strictly increasing, but "
                 f"time_s[{bad}] = {t[bad]!r} s <= time_s[{bad - 1}] = {t[bad - 1]!r} s"
             )
+        t.setflags(write=False)
+        _HELD_TIMES[id(t)] = t
+        return t
+
+    def _checked_values(self, name: str, t: np.ndarray) -> np.ndarray:
+        """A read-only copy of the values given, checked (and then held); ``t``: the checked time axis."""
+        v = _as_float_array(self.values, f"channel {name!r}: values")
         if not (v.ndim == 1 or (v.ndim == 2 and v.shape[1] == 3)):
             raise HbexuInputError(f"channel {name!r}: values must have shape (N,) or (N, 3), got {v.shape}")
         if v.shape[0] != t.size:
@@ -124,10 +154,9 @@ class Channel:
             raise HbexuInputError(
                 f"channel {name!r}: values at sample {bad} (t = {t[bad]!r} s) are not finite: {v[bad]}"
             )
-        t.setflags(write=False)
         v.setflags(write=False)
-        object.__setattr__(self, "time_s", t)
-        object.__setattr__(self, "values", v)
+        _HELD_VALUES[id(v)] = v
+        return v
 
     @property
     def n_samples(self) -> int:

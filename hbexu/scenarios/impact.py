@@ -98,9 +98,11 @@ def collect_channels(mbs: Any, system: ImpactSystem) -> tuple[dict[str, Channel]
         return data(name)[:count, 1:]
 
     channels: dict[str, Channel] = {}
+    axis = [time_s]  # the first channel's checked copy, which the others then share
 
     def add(name: str, unit: str, samples: np.ndarray) -> None:
-        channels[name] = Channel(name, unit, time_s, samples)
+        channels[name] = Channel(name, unit, axis[0], samples)
+        axis[0] = channels[name].time_s
 
     positions, rotations = {}, {}
     for name, node in system.model.nodes.items():

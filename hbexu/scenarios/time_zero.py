@@ -64,10 +64,13 @@ def find_time_zero(time_s: np.ndarray, vehicle_force_N: np.ndarray) -> TimeZero:
 
 def from_time_zero(channels: Mapping[str, Channel], zero: TimeZero) -> dict[str, Channel]:
     """The channels on a time axis from T0 (exactly 0 at the T0 sample)."""
-    shifted = {}
+    shifted: dict[str, Channel] = {}
+    axes: dict[int, np.ndarray] = {}  # each time axis shifted once; the channels on it share the result
     for name, channel in channels.items():
-        time_s = channel.time_s - zero.simulation_time_s
-        shifted[name] = Channel(channel.name, channel.unit, time_s, channel.values)
+        time_s = axes.get(id(channel.time_s))
+        shifted[name] = Channel(channel.name, channel.unit, channel.time_s - zero.simulation_time_s
+                                if time_s is None else time_s, channel.values)
+        axes[id(channel.time_s)] = shifted[name].time_s
     return shifted
 
 
