@@ -331,6 +331,7 @@ def test_pairs_on_a_fixed_surface_switch_on_inside_their_own_margin(mbs, fixed_m
     mbs.Assemble()
     pairs.update(0.0, force=True)
     assert pairs.active_count == switched_on
+    assert pairs.mean_switched_on(0.01) == switched_on  # switched on from the start
     with pytest.raises(HbexuInputError, match="margins"):
         PairContacts(mbs, 0.02, 1e-3, 0.1, fixed_margin_m=0.0)
 
@@ -354,6 +355,8 @@ def test_a_fall_onto_a_fixed_surface_inside_its_smaller_margin_rebounds_as_with_
                                             storeInternal=True))
         _solve(mbs, pairs, 0.03, 2.5e-5)
         assert pairs.late_activation_m == 0.0
+        # off while it falls 80 mm and again once it has rebounded out of the margin
+        assert 0.1 < pairs.mean_switched_on(0.03) < 0.9
         rebounds.append(mbs.GetSensorStoredData(velocity)[:, 3].max())
     assert rebounds[0] > 2.0 and rebounds[1] == rebounds[0]
 

@@ -71,7 +71,8 @@ def impact_lines(solver: str, default: bool, result: dict[str, Any]) -> list[str
             f"steps/s); build {m['build_s']:.3f} s, post-processing {m['postprocess_s']:.3f} s",
             f"    where the solve goes: {parts}, Python between the step chunks (pair switching, energies, "
             f"guards) {m['between_s']:.3f} s, the rest {m['other_s']:.3f} s; {_count(m['pair_objects'])} Exudyn pair "
-            f"objects for {_count(m['pairs'])} pairs",
+            f"objects for {_count(m['pairs'])} pairs, {m['pairs_switched_on_mean']:.1f} switched on on average (each "
+            "costs at every step, touching or not)",
             f"    best run: solve {best['solve_s']:.3f} s ({_count(best['steps_per_second'])} steps/s equivalent)"]
 
 

@@ -62,7 +62,8 @@ def impact_run(config: Any) -> dict[str, Any]:
             "simulated_s": info.end_time_s,
             "between_s": info.between_time_s, "exudyn_timers_s": timers,
             "other_s": solve_s - info.between_time_s - sum(timers.values()),
-            "refined_time_s": system.recorder.refined_time_s, "pairs": pairs.count, "pair_objects": pairs.object_count}
+            "refined_time_s": system.recorder.refined_time_s, "pairs": pairs.count, "pair_objects": pairs.object_count,
+            "pairs_switched_on_mean": pairs.mean_switched_on(info.end_time_s)}
 
 
 def impact_benchmark(config: Any = None, repeats: int = 3) -> dict[str, Any]:

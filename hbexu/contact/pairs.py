@@ -242,6 +242,9 @@ class PairContacts:
         # the gaps measured for the switching due at a time (the force samples read them first)
         self._due: tuple[float, NDArray[np.float64]] | None = None
         self.switchings = 0
+        # the time integral of the switched-on pairs (pair seconds) up to _active_since, s
+        self._switched_on_pair_s = 0.0
+        self._active_since = 0.0
         self.dropped_layers = 0
         #: how many times a pair due to be switched on found its pool's objects all taken (it is served at a
         #: later switching; a late start shows in late_activation_m)
@@ -481,6 +484,11 @@ class PairContacts:
         """Pairs switched on now."""
         return int(self._active.sum())
 
+    def mean_switched_on(self, t: float) -> float:
+        """Pairs switched on on average from the first switching to ``t`` (s), each costing at every step, in
+        contact or not (0 before any time has passed)."""
+        return (self._switched_on_pair_s + self.active_count * (t - self._active_since)) / t if t > 0 else 0.0
+
     def data_state(self) -> dict[str, tuple[float, ...]]:
         """The current state of every pair in contact (gap < 0), by pair name (see ``initial_data``)."""
         import exudyn as exu
@@ -577,6 +585,8 @@ class PairContacts:
         quiet = float(np.min(gaps, where=~wanted, initial=np.inf)) / fastest
         self._next_update = t + min(max(0.5 * quiet, self.period_s), 10 * self.period_s)
         if force or not np.array_equal(wanted, self._active):
+            self._switched_on_pair_s += self.active_count * (t - self._active_since)
+            self._active_since = t
             self._switch(wanted, gaps, force)
 
     def _due_gaps_m(self, t: float, force: bool = False) -> NDArray[np.float64] | None:
