@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
-# The whole test suite: set up, then run pytest.
+# The whole test suite: set up, then run pytest on every core (pytest-xdist; one file per worker at a time,
+# so that a file's module fixtures are built once). HBEXU_TEST_WORKERS=0 runs it in one process.
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 source "$ROOT/scripts/setup.sh"
 cd "$ROOT"
-exec "$ROOT/.venv/bin/python" -m pytest "$@"
+exec "$ROOT/.venv/bin/python" -m pytest -n "${HBEXU_TEST_WORKERS:-auto}" --dist loadfile "$@"
