@@ -198,6 +198,14 @@ def test_the_study_benchmark_prints_the_throughput_of_each_worker_count(capsys):
     assert "2 / 1 worker: " in out and "x the throughput" in out
 
 
+def test_the_study_benchmark_command_refuses_bad_cases_before_it_prints_anything(capsys):
+    from hbexu.cli import main
+
+    assert main(["bench", "study", "--cases", "31"]) == 2
+    captured = capsys.readouterr()
+    assert captured.out == "" and "cases must be an integer in [1, 30], got 31" in captured.err
+
+
 def test_each_count_of_the_study_benchmark_runs_in_a_new_process(monkeypatch):
     """A count run after another in one process would find the table's and plots' libraries imported (0.8 s of a
     study of 8 cases); the rounds alternate the counts and give their medians."""

@@ -144,8 +144,9 @@ def study_lines(rows: list[dict[str, Any]]) -> list[str]:
 
 
 def _study(args: argparse.Namespace) -> int:
-    from hbexu.study.bench import sweep_benchmark
+    from hbexu.study.bench import speed_study, sweep_benchmark
 
+    speed_study(args.cases, args.end_time)  # its input errors before the heading
     _print(f"pedestrian-van study: {args.cases} cases of {args.end_time} s each (van speeds from 20 km/h), from "
            f"scratch on a local Dask cluster of each worker count, each in a new process"
            + (f"; medians of {args.rounds} rounds" if args.rounds > 1 else ""))
