@@ -52,6 +52,27 @@ def test_benchmark_prints_wall_time_and_steps_per_second(capsys):
     assert out.count("steps/s") == 2 and "symbolic" in out and "python" in out
 
 
+def test_a_benchmark_record_holds_the_printed_numbers_with_options_versions_and_machine(capsys, tmp_path):
+    import json
+
+    record = tmp_path / "bench" / "impact.json"
+    assert main(["bench", "impact", "--end-time", "0.02", "--repeats", "1", "--solver", "velocity_verlet",
+                 "--json", str(record)]) == 0
+    out = capsys.readouterr().out
+    document = json.loads(record.read_text())
+    assert document["benchmark"] == "impact" and document["options"]["solver"] == ["velocity_verlet"]
+    median = document["results"]["velocity_verlet"]["median"]
+    assert f"solve {median['solve_s']:.3f} s" in out and median["steps_nominal"] == 200
+    assert document["versions"]["exudyn"] and document["machine"]["usable_cpus"] >= 1
+    assert [p.name for p in record.parent.iterdir()] == ["impact.json"]  # written atomically: no temporary left
+
+
+def test_a_benchmark_record_in_a_folder_is_refused_before_the_benchmark_runs(capsys, tmp_path):
+    assert main(["bench", "model", "--json", str(tmp_path)]) == 2
+    captured = capsys.readouterr()
+    assert captured.out == "" and "benchmark record" in captured.err and "is a folder" in captured.err
+
+
 def test_impact_benchmark_prints_each_solver_path_and_where_the_solve_goes(capsys):
     """Printed numbers only (speed belongs in benchmarks, not in timed tests): every path, its steps per second
     and real-time factor, and the solve's breakdown."""

@@ -40,7 +40,7 @@ def _model(args: argparse.Namespace) -> int:
     _print(f"free fall of the standing model, {settings.end_time_s} s, h = {settings.time_step_s} s, "
            f"generalized-alpha, limits active; best of {args.repeats}")
     for mode in ("symbolic", "python"):
-        r = free_fall_benchmark(mode, settings, args.repeats)
+        r = args.results[mode] = free_fall_benchmark(mode, settings, args.repeats)
         _print(f"  limit user functions {mode:<9}: wall {r['wall_time_s']:.3f} s, {r['steps_per_second']:.0f} steps/s, "
                f"{r['real_time_factor']:.2f} x real time")
     return 0
@@ -86,7 +86,7 @@ def _impact(args: argparse.Namespace) -> int:
            "warm-up run")
     default = ImpactConfig().solver.solver
     for solver in dict.fromkeys(args.solver):
-        result = impact_benchmark(config.replace(solver={"solver": solver}), args.repeats)
+        result = args.results[solver] = impact_benchmark(config.replace(solver={"solver": solver}), args.repeats)
         for line in impact_lines(solver, solver == default, result):
             _print(line)
     return 0
@@ -105,7 +105,7 @@ def _event(args: argparse.Namespace) -> int:
 
     config = scenario_config("pedestrian-vehicle", {
         "vehicle": {"name": args.vehicle, "speed_kmh": args.speed_kmh}, "event": {"to_rest": True}})
-    result = impact_benchmark(config, args.repeats)
+    result = args.results[config.solver.solver] = impact_benchmark(config, args.repeats)
     m = result["median"]
     _print(f"the whole event to rest: {config.vehicle.name} at {config.vehicle.speed_kmh:g} km/h braking at "
            f"{config.vehicle.deceleration_m_s2:g} m/s^2 (pedestrian-vehicle --to-rest); median of {args.repeats} "
@@ -150,7 +150,8 @@ def _study(args: argparse.Namespace) -> int:
     _print(f"pedestrian-van study: {args.cases} cases of {args.end_time} s each (van speeds from 20 km/h), from "
            f"scratch on a local Dask cluster of each worker count, each in a new process"
            + (f"; medians of {args.rounds} rounds" if args.rounds > 1 else ""))
-    for line in study_lines(sweep_benchmark(args.workers, args.cases, args.end_time, args.rounds)):
+    rows = args.results["worker_counts"] = sweep_benchmark(args.workers, args.cases, args.end_time, args.rounds)
+    for line in study_lines(rows):
         _print(line)
     return 0
 
@@ -166,7 +167,8 @@ def _process(args: argparse.Namespace) -> int:
     _print(f"whole 'hbexu simulate pedestrian-van --end-time {args.end_time:g}' processes, start to exit (imports, "
            f"settling or the stored stance, build, solve, post-processing, files); median of {args.repeats} per "
            "setting, the settings in turn, after one run that fills a fresh cache")
-    for line in summary(process_benchmark(args.repeats, args.end_time)):
+    results = args.results["settings"] = process_benchmark(args.repeats, args.end_time)
+    for line in summary(results):
         _print(line)
     return 0
 
@@ -189,6 +191,7 @@ def _tree(args: argparse.Namespace) -> int:
     for pairs in args.pairs:
         penalty = step_cost_us(subject, "penalty", pairs, args.steps, args.repeats)
         tree = step_cost_us(subject, "tree", pairs, args.steps, args.repeats)
+        args.results[f"{pairs}_pairs"] = {"penalty_step_us": penalty, "tree_step_us": tree}
         _print(f"  {pairs} switched-on pairs: penalty joints {penalty:.1f} us a step, kinematic tree {tree:.1f} us "
                f"a step ({tree / penalty:.1f} x)")
     return 0
@@ -210,15 +213,71 @@ BENCHMARKS = {
 }
 
 
+def machine() -> dict[str, Any]:
+    """What a benchmark's numbers depend on besides the code: the processor, the cores this process may use, and
+    the load when it finished (the machine may be shared)."""
+    import os
+    import platform
+
+    try:
+        usable = len(os.sched_getaffinity(0))
+    except AttributeError:  # not on Linux
+        usable = os.cpu_count()
+    processor = platform.processor()
+    try:  # Linux names the model only here (processors of one architecture round differently: README, Performance)
+        with open("/proc/cpuinfo") as info:
+            processor = next((line.split(":", 1)[1].strip() for line in info if line.startswith("model name")),
+                             processor)
+    except OSError:
+        pass
+    return {"platform": platform.platform(), "processor": processor or platform.machine(),
+            "cpus": os.cpu_count(), "usable_cpus": usable, "load_average_1_5_15_min": list(os.getloadavg())}
+
+
+def _plain(value: Any) -> Any:
+    """numpy numbers and arrays as JSON numbers and lists (``json.dumps``' ``default``)."""
+    if hasattr(value, "tolist"):
+        return value.tolist()
+    raise TypeError(f"not JSON-serialisable: {type(value).__name__}")
+
+
+def _with_record(benchmark: Benchmark) -> Callable[[argparse.Namespace], int]:
+    """The benchmark's run, then, with ``--json FILE``, its numbers written there (atomically) with the options,
+    the library versions and the machine; the file's folder is checked before the benchmark starts."""
+
+    def run(args: argparse.Namespace) -> int:
+        import json
+        import time
+
+        from hbexu.files import atomic_write_bytes, output_file
+        from hbexu.results import library_versions
+
+        target = None if args.json is None else output_file(args.json, "benchmark record")
+        args.results = {}
+        code = benchmark.run(args)
+        if target is not None:
+            options = {key: value for key, value in vars(args).items() if key not in ("run", "results", "json")}
+            document = {"benchmark": args.case, "options": options, "results": args.results,
+                        "versions": library_versions(), "machine": machine(),
+                        "finished": time.strftime("%Y-%m-%dT%H:%M:%S%z")}
+            atomic_write_bytes(target, (json.dumps(document, indent=2, default=_plain) + "\n").encode())
+            _print(f"wrote {target}")
+        return code
+
+    return run
+
+
 def add_bench_command(commands: Any) -> None:
     """Add ``hbexu bench`` with one subcommand per entry of :data:`BENCHMARKS`."""
     bench = commands.add_parser("bench", help="benchmarks (wall time, steps per second, where the time goes)",
                                 description="Time a simulation or a study and print wall time, steps per second, "
                                             "how many times real time it runs (simulated time / wall time) and "
-                                            "where the time goes; writes no file.")
+                                            "where the time goes; writes no file but the --json record.")
     cases = bench.add_subparsers(dest="case", required=True, metavar="CASE")
     for name, benchmark in BENCHMARKS.items():
         parser = cases.add_parser(name, help=benchmark.help, description=benchmark.help[0].upper() + benchmark.help[1:]
-                                  + "; writes no file.")
+                                  + "; writes no file but the --json record.")
         benchmark.add_arguments(parser)
-        parser.set_defaults(run=benchmark.run)
+        parser.add_argument("--json", metavar="FILE", help="also write every number of the benchmark to FILE (JSON: "
+                            "the options, the results, the library versions and the machine)")
+        parser.set_defaults(run=_with_record(benchmark))
