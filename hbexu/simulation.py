@@ -102,8 +102,11 @@ class RunInfo:
         return self.steps / self.wall_time_s if self.wall_time_s > 0 else float("inf")
 
 
-def exudyn_settings(settings: SolverSettings) -> Any:
-    """Exudyn ``SimulationSettings`` for the given solver settings (no files written)."""
+def exudyn_settings(settings: SolverSettings, constant_mass_matrix: bool = False) -> Any:
+    """Exudyn ``SimulationSettings`` for the given solver settings (no files written). With
+    ``constant_mass_matrix`` (a system whose mass matrix does not change, such as the penalty formulation's:
+    :attr:`hbexu.assembly.formulation.Formulation.constant_mass_matrix`) the solver computes and inverts it once,
+    not at every step."""
     import exudyn as exu
 
     simulation = exu.SimulationSettings()
@@ -119,6 +122,7 @@ def exudyn_settings(settings: SolverSettings) -> Any:
     simulation.linearSolver.solverType = exu.LinearSolverType.EigenSparse
     # explicit: the mass matrix is block diagonal per body (no constraints), inverted body by body
     simulation.timeIntegration.explicit.computeMassMatrixInversePerBody = True
+    simulation.timeIntegration.reuseConstantMassMatrix = bool(constant_mass_matrix)
     # penalty contacts switch at step granularity: Exudyn's discontinuous iteration would otherwise redo
     # every step in which a contact opens or closes and shrink the step towards each event
     simulation.timeIntegration.discontinuous.iterationTolerance = 1e30
@@ -137,7 +141,7 @@ def exudyn_solver_type(settings: SolverSettings) -> Any:
 def run(mbs: Any, settings: SolverSettings, simulation_settings: Any | None = None,
         between: Callable[[Any, float], bool] | None = None, period_s: float | None = None,
         events_s: Sequence[float] = (), step_divisor: Callable[[], int] | None = None,
-        done: Callable[[], bool] | None = None) -> RunInfo:
+        done: Callable[[], bool] | None = None, constant_mass_matrix: bool = False) -> RunInfo:
     """Assemble (if needed) and solve ``mbs`` dynamically.
 
     With ``between``, the solver stops every ``period_s`` (and at each time of ``events_s``; both are
@@ -146,7 +150,7 @@ def run(mbs: Any, settings: SolverSettings, simulation_settings: Any | None = No
     every step: the steps in between run in Exudyn alone. ``step_divisor()``, asked before each chunk,
     divides the time step for that chunk (for example while a stiff contact is closed). After a stop by
     ``between``, ``done()`` tells a run that is complete (its end event came: the body at rest) from one
-    that was stopped.
+    that was stopped. ``constant_mass_matrix``: see :func:`exudyn_settings` (used without ``simulation_settings``).
 
     Raises :class:`SolverFailure` with the time reached when the solver stops early; the sensor data
     stored up to that time stay available in ``mbs``.
@@ -155,7 +159,7 @@ def run(mbs: Any, settings: SolverSettings, simulation_settings: Any | None = No
 
     if not mbs.systemIsConsistent:
         mbs.Assemble()
-    simulation = simulation_settings or exudyn_settings(settings)
+    simulation = simulation_settings or exudyn_settings(settings, constant_mass_matrix)
     # Exudyn prints "VelocityVerlet: still under development" on every solve (the tests compare the solver
     # with RK44); its failures still raise, with their message
     quiet = settings.solver == "velocity_verlet"

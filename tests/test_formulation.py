@@ -173,3 +173,64 @@ def test_the_van_brakes_to_rest_during_an_impact_and_stays_there(solver):
     assert np.max(np.abs(speed[time_s > stop + 0.002])) < slip
     assert abs(position[-1] - position[0] - v0**2 / (2 * a)) < slip * (time_s[-1] - stop)
     assert result.metrics["energy_excess_max_J"] < result.metrics["energy_tolerance_J"]
+
+
+def _mass_matrix(mbs, solver, coordinates=None):
+    """The system mass matrix as ``solver``'s main solver computes it at the initial state, or with the ODE2
+    ``coordinates`` set."""
+    import exudyn as exu
+
+    from hbexu.simulation import exudyn_settings, exudyn_solver_type
+
+    settings = SolverSettings(solver=solver)
+    simulation = exudyn_settings(settings)
+    simulation.timeIntegration.solverType = exudyn_solver_type(settings)
+    main = exu.MainSolverExplicit() if settings.explicit else exu.MainSolverImplicitSecondOrder()
+    main.InitializeSolver(mbs, simulation)
+    try:
+        if coordinates is not None:
+            mbs.systemData.SetODE2Coordinates(coordinates, exu.ConfigurationType.Current)
+        main.ComputeMassMatrix(mbs)
+        return np.array(main.GetSystemMassMatrix())
+    finally:
+        main.FinalizeSolver(mbs, simulation)
+
+
+@pytest.mark.parametrize("formulation", FORMULATIONS)
+def test_a_formulation_says_its_mass_matrix_is_constant_only_when_no_pose_changes_it(subject, formulation):
+    """The solver may compute and invert the mass matrix once (Exudyn's reuseConstantMassMatrix) only when it is
+    the same in every pose: rotation-vector Lie-group nodes at the CG (diag(m I, J), J in the body frame), not
+    Euler-parameter nodes (G^T J G, which turns with the body)."""
+    import exudyn as exu
+
+    mbs = exu.SystemContainer().AddSystem()
+    build_model(mbs, subject, formulation=formulation, limit_mode="symbolic")
+    mbs.Assemble()
+    solver = formulation.solvers[0]
+    standing = _mass_matrix(mbs, solver)
+    turned = np.array(mbs.systemData.GetODE2Coordinates())
+    per_node = 6 if formulation.node_type == "rotation_vector" else 7
+    rng = np.random.default_rng(3)
+    for start in range(0, len(turned), per_node):  # every segment turned by up to 1 rad about a random axis
+        turned[start + 3:start + per_node] += rng.uniform(-0.6, 0.6, per_node - 3)
+    assert np.abs(standing).max() > 0 and standing.shape == (len(turned), len(turned))
+    assert np.array_equal(_mass_matrix(mbs, solver, turned), standing) == formulation.constant_mass_matrix
+
+
+def test_a_run_that_computes_the_mass_matrix_once_is_the_run_that_computes_it_at_every_step(subject):
+    """The tumbling body (limits, joints and gravity on, thrown with a spin about no principal axis): the same
+    motion to the last bit whether the explicit solver computes and inverts the mass matrix once or at every step."""
+    import exudyn as exu
+
+    finals = []
+    for once in (False, True):
+        mbs = exu.SystemContainer().AddSystem()
+        build_model(mbs, subject, formulation=PENALTY_JOINTS, initial_velocity_m_s=(1.0, 0.0, 2.0),
+                    initial_angular_velocity_rad_s=(4.0, -7.0, 3.0))
+        mbs.Assemble()
+        run(mbs, SolverSettings(end_time_s=0.05, time_step_s=TIME_STEP_S, solver="velocity_verlet"),
+            constant_mass_matrix=once)
+        finals.append((np.array(mbs.systemData.GetODE2Coordinates()), np.array(mbs.systemData.GetODE2Coordinates_t())))
+    assert np.abs(finals[0][1]).max() > 1.0  # it moved
+    for computed, reused in zip(*finals):
+        assert np.array_equal(computed, reused)

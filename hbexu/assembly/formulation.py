@@ -168,12 +168,16 @@ class Formulation:
         The segments' rigid-body node kind (:func:`hbexu.bodies.exudyn_bodies.add_segment_body`).
     constraint_joints : bool
         Whether the joints are Exudyn constraints (otherwise penalty connectors).
+    constant_mass_matrix : bool
+        Whether the system's mass matrix stays what it is at the start, so that the solver may compute and invert
+        it once (Exudyn's ``reuseConstantMassMatrix``).
     """
 
     name: str = ""
     solvers: tuple[str, ...] = ()
     node_type: str = ""
     constraint_joints: bool = True
+    constant_mass_matrix: bool = False
 
     def __repr__(self) -> str:
         return f"<formulation {self.name!r} for {list(self.solvers)}>"
@@ -250,6 +254,9 @@ class PenaltyJoints(Formulation):
     solvers = EXPLICIT_SOLVERS
     node_type = "rotation_vector"
     constraint_joints = False
+    # every body a rigid body on a rotation-vector Lie-group node at its CG (segments and vehicle): its mass matrix
+    # is diag(m I, J) with J in the body frame, whatever the body's pose (Euler-parameter nodes' is not)
+    constant_mass_matrix = True
 
     def check_limit_mode(self, limit_mode: str) -> None:
         if limit_mode == "off":

@@ -35,7 +35,7 @@ def impact_run(config: Any) -> dict[str, Any]:
     mbs = exu.SystemContainer().AddSystem()
     system = build_pedestrian_van(mbs, config)
     built = time.perf_counter()
-    settings = exudyn_settings(config.solver)
+    settings = exudyn_settings(config.solver, config.formulation.constant_mass_matrix)
     settings.show.computationTime = True  # fills the solver's timers (their printout is suppressed)
     exu.config.printToConsole = False
     try:

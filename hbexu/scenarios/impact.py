@@ -292,7 +292,8 @@ def solve(mbs: Any, system: ImpactSystem, config: ImpactConfig,
     try:
         info = run(mbs, config.solver, simulation_settings, between=system.recorder,
                    period_s=system.recorder.period_s, events_s=[system.release_time_s],
-                   step_divisor=system.recorder.step_divisor, done=system.recorder.at_rest)
+                   step_divisor=system.recorder.step_divisor, done=system.recorder.at_rest,
+                   constant_mass_matrix=config.formulation.constant_mass_matrix)
     except SolverFailure as failure:
         error = str(failure)
     if system.recorder.diverged:

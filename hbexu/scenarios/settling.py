@@ -219,7 +219,8 @@ def _settle_run(stature_m: float, mass_kg: float, stance: str, formulation: Form
     pairs.update(0.0, force=True)
     try:
         run(mbs, SolverSettings(end_time_s=MAX_TIME_S, time_step_s=time_step_s, sample_rate_hz=1.0 / CHECK_PERIOD_S,
-                                solver=solver), between=settled, period_s=CHECK_PERIOD_S)
+                                solver=solver), between=settled, period_s=CHECK_PERIOD_S,
+            constant_mass_matrix=formulation.constant_mass_matrix)
     except SolverFailure as failure:
         if state["settled_at"] is None:
             raise HbexuInputError(f"the {stature_m} m / {mass_kg} kg subject in stance {stance!r} did not settle on "
