@@ -19,7 +19,7 @@ from hbexu.errors import SolverFailure
 
 #: Exudyn's solver timers in the breakdown, with what they time in this case
 SOLVE_PARTS = {"ODE2RHS": "forces (joints, switched-on pairs)", "postNewton": "contact states",
-               "writeSolution": "sensors", "integrationFormula": "integration"}
+               "writeSolution": "sensors", "integrationFormula": "integration", "massMatrix": "mass matrix"}
 
 
 def impact_run(config: Any) -> dict[str, Any]:
