@@ -49,3 +49,7 @@ if [ ! -f "$stamp" ] || [ "$(cat "$stamp")" != "$want" ]; then
   fi
   echo "$want" > "$stamp"
 fi
+# byte-compile hbexu: pip does not for an editable install, and where PYTHONDONTWRITEBYTECODE is set (as on this
+# project's machines) every process would compile its modules again, 0.1-0.15 s of each hbexu process, CLI run or
+# study worker; a changed file is compiled again on the next set-up (0.06 s when nothing changed)
+"$ROOT/.venv/bin/python" -m compileall -q "$ROOT/hbexu" >/dev/null || true
