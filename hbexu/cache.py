@@ -23,8 +23,10 @@ from __future__ import annotations
 
 import hashlib
 import io
+import math
 import os
 import platform
+import re
 import sys
 import time
 import warnings
@@ -116,8 +118,7 @@ def load_arrays(key: str) -> dict[str, np.ndarray] | None:
         return None
     path = _entry_path(folder, key)
     try:
-        with np.load(path, allow_pickle=False) as stored:
-            arrays = {name: stored[name] for name in stored.files}
+        arrays = _read_entry(path)
     except FileNotFoundError:  # not stored (or pruned by another process meanwhile)
         return None
     except (OSError, ValueError, EOFError, KeyError, zipfile.BadZipFile) as error:
@@ -132,6 +133,33 @@ def load_arrays(key: str) -> dict[str, np.ndarray] | None:
         os.utime(path)  # used now: pruning deletes the least recently used entries first
     except OSError:
         pass  # a read-only cache
+    return arrays
+
+
+#: the header of a version 1.0 ``.npy`` member as numpy writes it for a plain array
+_NPY_HEADER = re.compile(r"\{'descr': '([<>|=][a-zA-Z]\d*)', 'fortran_order': (True|False), 'shape': \(([\d, ]*)\), \} *\n")
+
+
+def _read_entry(path: Path) -> dict[str, np.ndarray]:
+    """The arrays of an entry (an uncompressed ``.npz``). Plain arrays are read straight from the archive's members
+    (0.09 ms an entry, ``np.load`` 0.37 ms: a process reads about 100 fits); any other layout goes to ``np.load``.
+    Object arrays are refused either way (nothing is unpickled); a damaged archive raises as ``np.load`` does."""
+    arrays = {}
+    with zipfile.ZipFile(path) as archive:
+        for member in archive.infolist():
+            data = archive.read(member)
+            size = int.from_bytes(data[8:10], "little")
+            header = _NPY_HEADER.fullmatch(data[10:10 + size].decode("latin1")) if data[:8] == b"\x93NUMPY\x01\x00" \
+                else None
+            if header is None or not member.filename.endswith(".npy"):
+                with np.load(path, allow_pickle=False) as stored:
+                    return {name: stored[name] for name in stored.files}
+            dtype = np.dtype(header[1])
+            if dtype.hasobject:
+                raise ValueError("an object array in a cache entry is not read (it would be unpickled)")
+            shape = tuple(int(n) for n in header[3].split(",") if n.strip())
+            arrays[member.filename[:-4]] = np.frombuffer(data, dtype, math.prod(shape), 10 + size).reshape(
+                shape, order="F" if header[2] == "True" else "C").copy(order="A")
     return arrays
 
 

@@ -416,3 +416,39 @@ def test_a_computation_held_up_beyond_the_wait_is_done_again(tmp_path, monkeypat
         assert np.array_equal(value, np.zeros(2)) and 0.1 <= time.monotonic() - started < 1.0
         assert lock.exists()
     assert np.array_equal(cache.load_arrays(cache_key("lock-test", "held"))["v"], np.zeros(2))
+
+
+def test_every_kind_of_stored_array_is_read_back_as_numpy_writes_and_reads_it(tmp_path, monkeypatch):
+    """Plain arrays are read straight from the entry's archive (not through np.load, 4 x slower): the same dtype,
+    shape, memory order and values as np.load gives, as writable copies; any other layout (a structured array)
+    goes through np.load."""
+    import hbexu.cache as cache
+
+    monkeypatch.setenv(CACHE_DIR_VARIABLE, str(tmp_path))
+    rng = np.random.default_rng(7)
+    plain = {"scalar": np.array(0.1 + 0.2), "layers": rng.normal(size=(2, 3)), "rotations": rng.normal(size=(15, 3, 3)),
+             "sizes": np.arange(-3, 4, dtype=np.int64), "names": np.array(["head", "left_lower_leg", ""]),
+             "flags": np.array([True, False, True]), "fortran": np.asfortranarray(rng.normal(size=(4, 5))),
+             "empty": np.zeros((0, 3)), "tiny": np.array([5e-324, -0.0, np.inf, np.nan])}
+    other = {"structured": np.array([(1.0, 2)], dtype=[("a", "<f8"), ("b", "<i8")])}
+    expected, keys = {}, {}
+    for name, arrays in (("plain", plain), ("other", other)):
+        keys[name] = cache_key("read-test", name)
+        with np.load(cache.store_arrays(keys[name], arrays), allow_pickle=False) as stored:
+            expected[name] = {array: stored[array] for array in stored.files if array != cache.KEY_ENTRY}
+    numpy_load = np.load
+
+    def plain_not_through_numpy(path, *arguments, **options):
+        loaded = numpy_load(path, *arguments, **options)
+        assert "structured" in loaded.files, "a plain entry went through np.load"
+        return loaded
+
+    monkeypatch.setattr(cache.np, "load", plain_not_through_numpy)
+    for name in ("plain", "other"):
+        read = cache.load_arrays(keys[name])
+        assert set(read) == set(expected[name])
+        for array, value in expected[name].items():
+            got = read[array]
+            assert got.dtype == value.dtype and got.shape == value.shape, array
+            assert got.flags.f_contiguous == value.flags.f_contiguous and got.flags.writeable, array
+            assert got.tobytes(order="A") == value.tobytes(order="A"), array  # to the last bit, NaN and -0.0 too
