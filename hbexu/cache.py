@@ -40,6 +40,7 @@ import numpy as np
 
 from hbexu.errors import HbexuInputError, HbexuOutputError
 from hbexu.files import atomic_write_bytes
+from hbexu.versions import scipy_version
 
 #: the environment variable naming the cache folder (set but empty: no cache)
 CACHE_DIR_VARIABLE = "HBEXU_CACHE_DIR"
@@ -74,14 +75,13 @@ def cache_folder() -> Path | None:
 def code_fingerprint() -> str:
     """SHA-256 of every file of the hbexu package (path and content) and of the versions that compute with it."""
     import exudyn
-    import scipy
 
     root = Path(__file__).resolve().parent
     digest = hashlib.sha256()
     for path in sorted(p for p in root.rglob("*") if p.is_file() and "__pycache__" not in p.parts):
         digest.update(path.relative_to(root).as_posix().encode() + b"\0")
         digest.update(hashlib.sha256(path.read_bytes()).digest())
-    versions = (sys.version, np.__version__, scipy.__version__, exudyn.__version__, platform.machine())
+    versions = (sys.version, np.__version__, scipy_version(), exudyn.__version__, platform.machine())
     digest.update(repr(versions).encode())
     return digest.hexdigest()
 

@@ -57,12 +57,12 @@ RESULT_FILES = ("results.json", "channels.npz", "channels.csv", "poses.npz")
 def library_versions() -> dict[str, str]:
     """Versions of hbexu, Exudyn, numpy, scipy and Python."""
     import exudyn
-    import scipy
 
     from hbexu import __version__
+    from hbexu.versions import scipy_version
 
     return {"hbexu": __version__, "exudyn": exudyn.__version__, "numpy": np.__version__,
-            "scipy": scipy.__version__, "python": platform.python_version()}
+            "scipy": scipy_version(), "python": platform.python_version()}
 
 
 def _npz_bytes(arrays: Mapping[str, np.ndarray]) -> bytes:

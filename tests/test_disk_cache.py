@@ -4,6 +4,7 @@ computed, never used."""
 
 from __future__ import annotations
 
+import json
 import os
 import subprocess
 import sys
@@ -12,6 +13,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+import scipy
 
 import hbexu.connectors.hold
 import hbexu.scenarios.settling as settling
@@ -234,19 +236,21 @@ def test_a_damaged_fit_entry_is_warned_about_and_fitted_again(tmp_path, monkeypa
 
 def test_a_process_with_its_fits_and_stance_stored_does_not_import_scipy(tmp_path):
     """The point of the stored fits and stance: a later run imports neither scipy.optimize (the fits' nnls)
-    nor any other heavy scipy package (the filter and the rotations are numpy's)."""
+    nor any other scipy package, not even scipy itself (the filter and the rotations are numpy's; the cache key
+    and results.json read scipy's version from its version file)."""
     script = ("import sys\n"
               "from hbexu.cli import main\n"
               "assert main(['simulate', 'pedestrian-van', '--end-time', '0.05', '--quiet', '--out', sys.argv[1]]) == 0\n"
-              "print(' '.join(sorted(m for m in sys.modules if m.startswith('scipy.') and m.count('.') == 1)))\n")
+              "print('scipy modules:', *sorted(m for m in sys.modules if m == 'scipy' or m.startswith('scipy.') and m.count('.') == 1))\n")
     environment = {**os.environ, CACHE_DIR_VARIABLE: str(tmp_path / "cache")}
     runs = [subprocess.run([sys.executable, "-c", script, str(tmp_path / f"run{i}")], capture_output=True, text=True,
                            env=environment) for i in range(2)]
     assert all(run.returncode == 0 for run in runs), [run.stderr for run in runs]
-    first, second = (set(run.stdout.split()) for run in runs)
+    first, second = (set(run.stdout.splitlines()[-1].split()[2:]) for run in runs)
     assert "scipy.optimize" in first  # computed: the fits need nnls
-    assert not second & {"scipy.optimize", "scipy.signal", "scipy.spatial", "scipy.stats", "scipy.sparse",
-                         "scipy.linalg"}, second
+    assert not second, second
+    versions = json.loads((tmp_path / "run1" / "results.json").read_text())["versions"]
+    assert versions["scipy"] == scipy.__version__  # the version file's version is the package's
 
 
 def test_a_read_only_cache_filled_before_is_read(tmp_path, monkeypatch, runs, settled):
@@ -452,3 +456,17 @@ def test_every_kind_of_stored_array_is_read_back_as_numpy_writes_and_reads_it(tm
             assert got.dtype == value.dtype and got.shape == value.shape, array
             assert got.flags.f_contiguous == value.flags.f_contiguous and got.flags.writeable, array
             assert got.tobytes(order="A") == value.tobytes(order="A"), array  # to the last bit, NaN and -0.0 too
+
+
+def test_scipys_version_is_read_from_its_version_file_and_else_from_scipy(monkeypatch, tmp_path):
+    import importlib.util
+
+    from hbexu.versions import scipy_version
+
+    assert scipy_version() == scipy.__version__
+    elsewhere = importlib.util.spec_from_file_location("scipy", tmp_path / "__init__.py",
+                                                       submodule_search_locations=[str(tmp_path)])
+    monkeypatch.setattr(importlib.util, "find_spec", lambda name: elsewhere)  # a scipy without version.py
+    assert scipy_version() == scipy.__version__
+    (tmp_path / "version.py").write_text('"""x"""\nversion = "9.8.7"\nfull_version = version\n')
+    assert scipy_version() == "9.8.7"
