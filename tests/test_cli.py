@@ -67,6 +67,16 @@ def test_a_benchmark_record_holds_the_printed_numbers_with_options_versions_and_
     assert [p.name for p in record.parent.iterdir()] == ["impact.json"]  # written atomically: no temporary left
 
 
+def test_a_benchmark_record_is_strict_json():
+    import numpy as np
+
+    from hbexu.bench.command import json_ready
+
+    assert json_ready({"rate": float("inf"), "median": np.float64(2.5), "runs": (1, np.array([1.0, np.nan])),
+                       "name": "impact", "ok": True}) == \
+        {"rate": None, "median": 2.5, "runs": [1, [1.0, None]], "name": "impact", "ok": True}
+
+
 def test_a_benchmark_record_in_a_folder_is_refused_before_the_benchmark_runs(capsys, tmp_path):
     assert main(["bench", "model", "--json", str(tmp_path)]) == 2
     captured = capsys.readouterr()

@@ -4,6 +4,7 @@ such as the whole event to rest, is one module in :mod:`hbexu.bench` and one ent
 from __future__ import annotations
 
 import argparse
+import math
 from typing import Any, Callable, NamedTuple
 
 from hbexu.arguments import finite_float, non_negative_int, positive_int
@@ -234,11 +235,18 @@ def machine() -> dict[str, Any]:
             "cpus": os.cpu_count(), "usable_cpus": usable, "load_average_1_5_15_min": list(os.getloadavg())}
 
 
-def _plain(value: Any) -> Any:
-    """numpy numbers and arrays as JSON numbers and lists (``json.dumps``' ``default``)."""
+def json_ready(value: Any) -> Any:
+    """``value`` as strict JSON takes it: numpy numbers and arrays as numbers and lists, tuples as lists, and a
+    number that is not finite (a rate of a run too short to time) as null."""
     if hasattr(value, "tolist"):
-        return value.tolist()
-    raise TypeError(f"not JSON-serialisable: {type(value).__name__}")
+        value = value.tolist()
+    if isinstance(value, float):
+        return value if math.isfinite(value) else None
+    if isinstance(value, dict):
+        return {key: json_ready(item) for key, item in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [json_ready(item) for item in value]
+    return value
 
 
 def _with_record(benchmark: Benchmark) -> Callable[[argparse.Namespace], int]:
@@ -260,7 +268,7 @@ def _with_record(benchmark: Benchmark) -> Callable[[argparse.Namespace], int]:
             document = {"benchmark": args.case, "options": options, "results": args.results,
                         "versions": library_versions(), "machine": machine(),
                         "finished": time.strftime("%Y-%m-%dT%H:%M:%S%z")}
-            atomic_write_bytes(target, (json.dumps(document, indent=2, default=_plain) + "\n").encode())
+            atomic_write_bytes(target, (json.dumps(json_ready(document), indent=2, allow_nan=False) + "\n").encode())
             _print(f"wrote {target}")
         return code
 
