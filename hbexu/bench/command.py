@@ -220,10 +220,8 @@ def machine() -> dict[str, Any]:
     import os
     import platform
 
-    try:
-        usable = len(os.sched_getaffinity(0))
-    except AttributeError:  # not on Linux
-        usable = os.cpu_count()
+    from hbexu.study.executors import default_workers
+
     processor = platform.processor()
     try:  # Linux names the model only here (processors of one architecture round differently: README, Performance)
         with open("/proc/cpuinfo") as info:
@@ -232,7 +230,7 @@ def machine() -> dict[str, Any]:
     except OSError:
         pass
     return {"platform": platform.platform(), "processor": processor or platform.machine(),
-            "cpus": os.cpu_count(), "usable_cpus": usable, "load_average_1_5_15_min": list(os.getloadavg())}
+            "cpus": os.cpu_count(), "usable_cpus": default_workers(), "load_average_1_5_15_min": list(os.getloadavg())}
 
 
 def json_ready(value: Any) -> Any:
