@@ -109,3 +109,28 @@ def test_penalty_loads_computed_from_the_motion_equal_the_connectors_outputs(sub
             np.testing.assert_allclose(have, want, rtol=0, atol=1e-9 * np.abs(want).max() + 1e-9)
         loaded += np.abs(expected[1]).max() > 1.0
     assert loaded >= 10, loaded  # most joints carry moments: limits and locked axes are exercised
+
+
+@pytest.mark.parametrize("scale", [0.0, 1e-9, 5e-5, 1e-4, 2e-4, 1e-2, 1.0, 3.0])
+def test_the_closed_form_se3_displacement_solves_its_equation(scale):
+    """``se3_displacement`` gives the u of ``T(phi)^T u = relative`` (Exudyn's TExpSO3, built here from its series
+    and closed form) to rounding, from no rotation through the series' switch to nearly pi."""
+    from hbexu.assembly.joint_loads import se3_displacement
+
+    rng = np.random.default_rng(7)
+    direction = rng.normal(size=(50, 3))
+    phi = scale * direction / np.linalg.norm(direction, axis=1)[:, None]
+    relative = rng.normal(size=(50, 3))
+    u = se3_displacement(phi, relative)
+    angle = np.linalg.norm(phi, axis=1)[:, None, None]
+    skew = np.zeros((50, 3, 3))
+    skew[:, 0, 1], skew[:, 0, 2], skew[:, 1, 2] = -phi[:, 2], phi[:, 1], -phi[:, 0]
+    skew -= skew.transpose(0, 2, 1)
+    series = angle < 1e-2  # (x - sin x) / x^3 loses digits below this in closed form
+    safe = np.where(series, 1.0, angle)
+    c1 = np.where(series, 0.5 - angle**2 / 24 + angle**4 / 720, (1 - np.cos(safe)) / safe**2)
+    c2 = np.where(series, 1 / 6 - angle**2 / 120 + angle**4 / 5040, (safe - np.sin(safe)) / safe**3)
+    tangent = np.eye(3) - c1 * skew + c2 * skew @ skew
+    np.testing.assert_allclose(np.einsum("nji,nj->ni", tangent, u), relative, rtol=0, atol=1e-14)
+    if scale == 0.0:
+        np.testing.assert_array_equal(u, relative)

@@ -132,7 +132,8 @@ def penalty_connector_outputs(spec: JointSpec, penalty: JointPenalty, parent: tu
     angular velocity in the segment frame (n, 3). The joint markers sit at the joint centre in each segment with
     the segment's axes. The relative motion of the child's marker frame seen from the parent's is the SE(3)
     logarithm: rotation vector ``phi`` of ``A0^T A1`` and displacement ``u`` with ``T(phi)^T u = A0^T (p1 - p0)``,
-    ``T(phi) = I - (1 - cos|phi|)/|phi|^2 [phi] + (|phi| - sin|phi|)/|phi|^3 [phi]^2`` (Exudyn's ``TExpSO3``);
+    ``T(phi) = I - (1 - cos|phi|)/|phi|^2 [phi] + (|phi| - sin|phi|)/|phi|^3 [phi]^2`` (Exudyn's ``TExpSO3``;
+    :func:`se3_displacement`);
     the mid-frame is ``A0 exp(phi / 2)``; the velocities are the markers' relative velocity and angular velocity
     in it. ``angle_rad``, when given, is ``phi`` (the joint-angle channel, worked out once for both).
     """
@@ -145,17 +146,7 @@ def penalty_connector_outputs(spec: JointSpec, penalty: JointPenalty, parent: tu
     p0, a0, v0, w0 = marker(parent, np.asarray(spec.parent_position_m, dtype=float))
     p1, a1, v1, w1 = marker(child, np.asarray(spec.child_position_m, dtype=float))
     phi = matrix_to_rotation_vector(a0.transpose(0, 2, 1) @ a1) if angle_rad is None else angle_rad
-    relative = np.einsum("nji,nj->ni", a0, p1 - p0)
-    angle = np.linalg.norm(phi, axis=1)[:, None, None]
-    skew = np.zeros((len(phi), 3, 3))
-    skew[:, 0, 1], skew[:, 0, 2], skew[:, 1, 2] = -phi[:, 2], phi[:, 1], -phi[:, 0]
-    skew -= skew.transpose(0, 2, 1)
-    small = angle < 1e-4  # the series of both coefficients, to rounding
-    safe = np.where(small, 1.0, angle)
-    c1 = np.where(small, 0.5 - angle**2 / 24, (1 - np.cos(safe)) / safe**2)
-    c2 = np.where(small, 1 / 6 - angle**2 / 120, (safe - np.sin(safe)) / safe**3)
-    tangent = np.eye(3) - c1 * skew + c2 * skew @ skew
-    u = np.linalg.solve(tangent.transpose(0, 2, 1), relative[..., None])[..., 0]
+    u = se3_displacement(phi, np.einsum("nji,nj->ni", a0, p1 - p0))
     mid = a0 @ rotation_vector_to_matrix(0.5 * phi)
     velocity = np.einsum("nji,nj->ni", mid, v1 - v0)
     omega = np.einsum("nji,nj->ni", mid, w1 - w0)
@@ -166,6 +157,20 @@ def penalty_connector_outputs(spec: JointSpec, penalty: JointPenalty, parent: tu
         penalty.rotational_stiffness_Nm_per_rad * phi[:, i] + penalty.rotational_damping_Nms_per_rad * omega[:, i]
         for i in range(3)])
     return mid, force, torque
+
+
+def se3_displacement(phi: np.ndarray, relative: np.ndarray) -> np.ndarray:
+    """The displacement ``u`` of the SE(3) logarithm, ``T(phi)^T u = relative``, (n, 3) each: with
+    ``T^-1 = I + [phi] / 2 + c [phi]^2``, ``c = 1 / |phi|^2 - (1 + cos|phi|) / (2 |phi| sin|phi|)`` (Exudyn's
+    ``TExpSO3Inv``) and ``[phi]^T = -[phi]``, ``u = relative - phi x relative / 2 + c phi x (phi x relative)``:
+    two cross products instead of a 3 x 3 solve per sample (this form of ``c`` loses only eps / |phi|^2, which
+    the ``|phi|^2`` of ``[phi]^2`` takes back)."""
+    angle = np.linalg.norm(phi, axis=1)
+    small = angle < 1e-4  # the series of the coefficient, to rounding
+    safe = np.where(small, 1.0, angle)
+    c = np.where(small, 1 / 12 + angle**2 / 720, 1 / safe**2 - (1 + np.cos(safe)) / (2 * safe * np.sin(safe)))
+    turned = np.cross(phi, relative)
+    return relative - 0.5 * turned + c[:, None] * np.cross(phi, turned)
 
 
 def add_joint_load_sensors(mbs: Any, spec: JointSpec, formulation: Formulation | str, joint_item: Any,
