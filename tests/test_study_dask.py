@@ -223,6 +223,11 @@ def test_each_count_of_the_study_benchmark_runs_in_a_new_process(monkeypatch):
     rows = bench.sweep_benchmark((1, 2), 4, 0.01, rounds=2)
     assert calls == [1, 2, 1, 2]
     assert [r["wall_time_s"] for r in rows] == [4.0, 5.0] and rows[0]["cases_per_minute_range"] == (48.0, 80.0)
+    assert rows[0]["cases_per_minute_runs"] == [80.0, 48.0] and rows[1]["cases_per_minute_runs"] == [60.0, 40.0]
+    from hbexu.bench.command import study_lines
+
+    # the ratio of the medians (50 / 64), then each round's own (60 / 80 and 40 / 48)
+    assert study_lines(rows)[-1] == "  2 / 1 worker: 0.78 x the throughput (of the medians; round by round 0.75, 0.83)"
     with pytest.raises(HbexuInputError, match="rounds must be an integer >= 1, got 0"):
         bench.sweep_benchmark((1,), 4, rounds=0)
     with pytest.raises(HbexuInputError, match="cases must be an integer in"):

@@ -139,8 +139,12 @@ def study_lines(rows: list[dict[str, Any]]) -> list[str]:
                      f"{row['mean_case_wall_time_s']:.2f} s per case in its worker, table and plots "
                      f"{row['outputs_wall_time_s']:.2f} s; cluster start-up {row['startup_s']:.1f} s, not counted")
     first = rows[0]
-    lines += [f"  {row['workers']} / {first['workers']} worker{'s' if first['workers'] > 1 else ''}: "
-              f"{row['cases_per_minute'] / first['cases_per_minute']:.2f} x the throughput" for row in rows[1:]]
+    for row in rows[1:]:
+        rounds = [f"{mine / theirs:.2f}" for mine, theirs in zip(row["cases_per_minute_runs"],
+                                                                 first["cases_per_minute_runs"])]
+        each = f" (of the medians; round by round {', '.join(rounds)})" if len(rounds) > 1 else ""
+        lines.append(f"  {row['workers']} / {first['workers']} worker{'s' if first['workers'] > 1 else ''}: "
+                     f"{row['cases_per_minute'] / first['cases_per_minute']:.2f} x the throughput{each}")
     return lines
 
 

@@ -94,7 +94,9 @@ def sweep_benchmark(workers: Sequence[int] = (1, 2), cases: int = 8, end_time_s:
     -------
     list of dict
         Per worker count: ``workers``, ``cases``, ``rounds``, the median over the rounds of each of
-        :data:`MEDIAN_KEYS`, and ``cases_per_minute_range`` (lowest, highest).
+        :data:`MEDIAN_KEYS`, ``cases_per_minute_range`` (lowest, highest) and ``cases_per_minute_runs`` (each
+        round's, in order: the counts of a round ran one after the other, so their ratio compares like with like
+        on a machine whose speed drifts).
     """
     from hbexu.config import check_count
     from hbexu.study.executors import check_workers
@@ -113,7 +115,7 @@ def sweep_benchmark(workers: Sequence[int] = (1, 2), cases: int = 8, end_time_s:
         rates = [r["cases_per_minute"] for r in results]
         rows.append({"workers": count, "cases": results[0]["cases"], "rounds": rounds,
                      **{key: statistics.median(r[key] for r in results) for key in MEDIAN_KEYS},
-                     "cases_per_minute_range": (min(rates), max(rates))})
+                     "cases_per_minute_range": (min(rates), max(rates)), "cases_per_minute_runs": rates})
     return rows
 
 
