@@ -221,6 +221,8 @@ class PairContacts:
         self._states: NodeStates | None = None
         self._spheres: list[Sphere] = []
         self._sphere_ids: dict[int, int] = {}
+        # each sphere's centre in its segment frame as the pool objects' markers take it (made once per sphere)
+        self._centres: list[tuple[float, ...]] = []
         self._marker_bodies: dict[int, int] = {}
         self._surface_points: dict[int, list[Any]] = {}
         self._surfaces: list[TriangleSurface] = []
@@ -259,6 +261,7 @@ class PairContacts:
         if key not in self._sphere_ids:
             self._sphere_ids[key] = len(self._spheres)
             self._spheres.append(sphere)
+            self._centres.append(tuple(float(c) for c in sphere.centre_local_m))
         return self._sphere_ids[key]
 
     def _surface_id(self, surface: TriangleSurface) -> int:
@@ -305,7 +308,7 @@ class PairContacts:
         body = self._body(sphere)
         placement = self._placement("triangle", (body,), surface.marker, full=full_pool)
         slowest = minimum_impact_speed_m_s(law, sphere.mass_kg, self.reference_speed_m_s)
-        centre = tuple(float(c) for c in sphere.centre_local_m)
+        centre = self._centres[sphere_id]
         frequency = design_frequency_rad_s(law, sphere.mass_kg)  # the same for every triangle
         layers = law.layers
         if bottoming is not None:
@@ -331,7 +334,7 @@ class PairContacts:
         placement = self._placement("sphere", bodies)
         reduced_mass = a.mass_kg * b.mass_kg / (a.mass_kg + b.mass_kg)
         slowest = minimum_impact_speed_m_s(law, reduced_mass, self.reference_speed_m_s)
-        centres = tuple(tuple(float(c) for c in s.centre_local_m) for s in (a, b))
+        centres = (self._centres[ia], self._centres[ib])
         frequency = design_frequency_rad_s(law, reduced_mass)
         for layer_index, layer in enumerate(law.layers):
             # the layer starts when the spheres overlap by its onset: both give it up in proportion to size

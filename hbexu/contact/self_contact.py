@@ -70,14 +70,14 @@ def self_contact_pairs(subject: Subject, spheres: Mapping[str, tuple[ContactSphe
     push them apart at the start (the postures are chosen so that they do not).
     """
     joined = {frozenset((joint.parent, joint.child)) for joint in subject.joints.values()}
+    centres = {segment: [sphere.global_centre_m(poses[segment].position_m, poses[segment].rotation)
+                         for sphere in spheres[segment]] for segment in spheres if segment in poses}
     result = []
     for a, b in self_contact_segment_pairs(subject):
         adjacent = frozenset((a, b)) in joined
         for i, sphere_a in enumerate(spheres[a]):
             for j, sphere_b in enumerate(spheres[b]):
-                centre_a = sphere_a.global_centre_m(poses[a].position_m, poses[a].rotation)
-                centre_b = sphere_b.global_centre_m(poses[b].position_m, poses[b].rotation)
-                gap = float(np.linalg.norm(centre_a - centre_b)) - sphere_a.radius_m - sphere_b.radius_m
+                gap = float(np.linalg.norm(centres[a][i] - centres[b][j])) - sphere_a.radius_m - sphere_b.radius_m
                 if adjacent and gap < JOINT_CLEARANCE_M:
                     continue
                 if gap < 0:
