@@ -73,16 +73,20 @@ def test_outputs_table_plots_and_study_record(speeds_run):
 
 
 def test_local_workers_run_without_the_statistical_profiler(executor):
-    """The local cluster's workers skip Dask's profiler and sample their system monitor every 5 s (threads that
-    would take the GIL from the cases every 10 and 500 ms)."""
+    """The local cluster's workers skip Dask's profiler and sample their system monitor every 5 s, and every Dask
+    server of the cluster (workers and scheduler) watches its event loop once a second (threads that would take
+    the GIL from the cases every 10, 500 and 20 ms)."""
     from hbexu.study.executors import LOCAL_WORKER_CONFIG
 
     def callbacks(dask_worker):
-        return "profile" in dask_worker.periodic_callbacks, dask_worker.periodic_callbacks["monitor"].callback_time
+        periodic = dask_worker.periodic_callbacks
+        return "profile" in periodic, periodic["monitor"].callback_time, periodic["tick"].callback_time
 
-    state = executor._client.run(callbacks)  # the Dask client behind the executor
+    client = executor._client  # the Dask client behind the executor
+    state = client.run(callbacks)
     assert len(state) == 2 and LOCAL_WORKER_CONFIG["distributed.admin.system-monitor.interval"] == "5s"
-    assert all(not profiled and interval == 5000 for profiled, interval in state.values()), state
+    assert all(not profiled and monitor == 5000 and tick == 1000 for profiled, monitor, tick in state.values()), state
+    assert client.run_on_scheduler(lambda dask_scheduler: dask_scheduler.periodic_callbacks["tick"].callback_time) == 1000
 
 
 def test_resume_runs_only_the_missing_cases(speeds_run, executor):

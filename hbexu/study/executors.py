@@ -30,10 +30,13 @@ WORKERS_TIMEOUT_S = 120.0
 #: chunk): Dask's statistical profiler (every 10 ms) and its memory (100 ms) and system (500 ms) monitors each
 #: wake a thread that must take the GIL from the case, which cost the validation case 4-15 % of its time in a
 #: worker on a quiet machine, more on a busy one (README, Performance). The profiler feeds only the dashboard's
-#: profile page; the monitors keep running, less often.
+#: profile page; the monitors keep running, less often. So does the event-loop watch of every Dask server (the
+#: scheduler and the nannies in the study's process, each worker): it measures its loop's delay every 20 ms by
+#: default, 0.4-0.8 s of the study's process's CPU time in a study of 30 cases with 2 workers, 0.3 s at 1 s.
 LOCAL_WORKER_CONFIG = {"distributed.worker.profile.enabled": False,
                        "distributed.worker.memory.monitor-interval": "1s",
-                       "distributed.admin.system-monitor.interval": "5s"}
+                       "distributed.admin.system-monitor.interval": "5s",
+                       "distributed.admin.tick.interval": "1s"}
 
 
 def default_workers() -> int:
