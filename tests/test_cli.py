@@ -50,6 +50,9 @@ def test_benchmark_prints_wall_time_and_steps_per_second(capsys):
     assert main(["bench", "model", "--end-time", "0.02", "--repeats", "1"]) == 0
     out = capsys.readouterr().out
     assert out.count("steps/s") == 2 and "symbolic" in out and "python" in out
+    # the last line says on what and under which load the figures were measured
+    last = out.strip().splitlines()[-1]
+    assert last.startswith("  machine: ") and "cores usable; load average " in last and "/ 15 min" in last
 
 
 def test_a_benchmark_record_holds_the_printed_numbers_with_options_versions_and_machine(capsys, tmp_path):

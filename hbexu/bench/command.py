@@ -237,6 +237,15 @@ def machine() -> dict[str, Any]:
             "cpus": os.cpu_count(), "usable_cpus": default_workers(), "load_average_1_5_15_min": list(os.getloadavg())}
 
 
+def machine_line(record: dict[str, Any]) -> str:
+    """The last line of every benchmark: the processor, the usable cores and the load average when it finished, by
+    which to read its figures on a shared machine."""
+    one, five, fifteen = record["load_average_1_5_15_min"]
+    return (f"  machine: {record['processor']}, {record['usable_cpus']} of {record['cpus']} cores usable; load average "
+            f"{one:.2f} / {five:.2f} / {fifteen:.2f} over 1 / 5 / 15 min when it finished (this benchmark's own "
+            "processes count in it; on a shared machine compare runs made in turn)")
+
+
 def json_ready(value: Any) -> Any:
     """``value`` as strict JSON takes it: numpy numbers and arrays as numbers and lists, tuples as lists, and a
     number that is not finite (a rate of a run too short to time) as null."""
@@ -265,10 +274,12 @@ def _with_record(benchmark: Benchmark) -> Callable[[argparse.Namespace], int]:
         target = None if args.json is None else output_file(args.json, "benchmark record")
         args.results = {}
         code = benchmark.run(args)
+        where = machine()
+        _print(machine_line(where))
         if target is not None:
             options = {key: value for key, value in vars(args).items() if key not in ("run", "results", "json")}
             document = {"benchmark": args.case, "options": options, "results": args.results,
-                        "versions": library_versions(), "machine": machine(),
+                        "versions": library_versions(), "machine": where,
                         "finished": time.strftime("%Y-%m-%dT%H:%M:%S%z")}
             atomic_write_bytes(target, (json.dumps(json_ready(document), indent=2, allow_nan=False) + "\n").encode())
             _print(f"wrote {target}")
