@@ -223,15 +223,22 @@ def test_each_count_of_the_study_benchmark_runs_in_a_new_process(monkeypatch):
                 "cases_per_minute": 60.0 * cases / (2.0 + len(calls)), "mean_case_wall_time_s": 0.5,
                 "outputs_wall_time_s": 0.2}
 
+    slowdowns = iter([{2: 1.25}, {2: 1.15}])
     monkeypatch.setattr(bench, "_in_new_process", fake)
+    monkeypatch.setattr(bench, "machine_slowdown", lambda counts, end_time_s: next(slowdowns))
     rows = bench.sweep_benchmark((1, 2), 4, 0.01, rounds=2)
     assert calls == [1, 2, 1, 2]
     assert [r["wall_time_s"] for r in rows] == [4.0, 5.0] and rows[0]["cases_per_minute_range"] == (48.0, 80.0)
     assert rows[0]["cases_per_minute_runs"] == [80.0, 48.0] and rows[1]["cases_per_minute_runs"] == [60.0, 40.0]
+    assert "machine_slowdown" not in rows[0] and rows[1]["machine_slowdown_runs"] == [1.25, 1.15]
     from hbexu.bench.command import study_lines
 
-    # the ratio of the medians (50 / 64), then each round's own (60 / 80 and 40 / 48)
-    assert study_lines(rows)[-1] == "  2 / 1 worker: 0.78 x the throughput (of the medians; round by round 0.75, 0.83)"
+    # the ratio of the medians (50 / 64), then each round's own (60 / 80 and 40 / 48); what the machine allowed
+    lines = study_lines(rows)
+    assert lines[-2] == "  2 / 1 worker: 0.78 x the throughput (of the medians; round by round 0.75, 0.83)"
+    assert lines[-1] == ("  the machine then: a validation solve in each of 2 plain processes side by side took 1.20 x "
+                         "its time alone (round by round 1.25, 1.15), so 2 workers could give at most 1.67 x one "
+                         "worker's throughput here")
     with pytest.raises(HbexuInputError, match="rounds must be an integer >= 1, got 0"):
         bench.sweep_benchmark((1,), 4, rounds=0)
     with pytest.raises(HbexuInputError, match="cases must be an integer in"):
@@ -241,11 +248,22 @@ def test_each_count_of_the_study_benchmark_runs_in_a_new_process(monkeypatch):
     assert calls == [1, 2, 1, 2]  # the errors before any process
 
 
+def test_the_machine_slowdown_times_real_processes_alone_and_side_by_side():
+    """Two new processes each solve short validation impacts at once, after one alone: their ratio is a time ratio
+    of real runs (positive, finite), for each count above 1."""
+    import hbexu.study.bench as bench
+
+    slowdown = bench.machine_slowdown([1, 2], solves=1, end_time_s=0.01)
+    assert list(slowdown) == [2] and 0.2 < slowdown[2] < 20.0
+
+
 def test_a_study_benchmark_process_that_fails_says_so():
     import hbexu.study.bench as bench
 
     with pytest.raises(RuntimeError, match="process for 1 worker"):
         bench._in_new_process(1, 0, 0.01)  # 0 cases: the child's error
+    with pytest.raises(RuntimeError, match="side-by-side solve process failed"):
+        bench._solo_processes(1, 0, 0.01, "")  # no timed solve: the child's error
 
 
 def test_a_study_is_a_section_of_hbexu_report(speeds_run):

@@ -145,6 +145,14 @@ def study_lines(rows: list[dict[str, Any]]) -> list[str]:
         each = f" (of the medians; round by round {', '.join(rounds)})" if len(rounds) > 1 else ""
         lines.append(f"  {row['workers']} / {first['workers']} worker{'s' if first['workers'] > 1 else ''}: "
                      f"{row['cases_per_minute'] / first['cases_per_minute']:.2f} x the throughput{each}")
+    for row in rows:
+        if "machine_slowdown" in row:
+            count, slowdown = row["workers"], row["machine_slowdown"]
+            each = (f" (round by round {', '.join(f'{s:.2f}' for s in row['machine_slowdown_runs'])})"
+                    if len(row["machine_slowdown_runs"]) > 1 else "")
+            lines.append(f"  the machine then: a validation solve in each of {count} plain processes side by side "
+                         f"took {slowdown:.2f} x its time alone{each}, so {count} workers could give at most "
+                         f"{count / slowdown:.2f} x one worker's throughput here")
     return lines
 
 

@@ -84,6 +84,61 @@ def _in_new_process(workers: int, cases: int, end_time_s: float) -> dict[str, An
     return json.loads(done.stdout.strip().splitlines()[-1])
 
 
+def solo_solves(solves: int, end_time_s: float) -> float:
+    """The median solve time (s) of ``solves`` validation impacts of ``end_time_s`` run in this process one after
+    the other, after one that warms it up (imports, the settled stance)."""
+    import exudyn as exu
+
+    from hbexu.scenarios.impact import solve
+    from hbexu.scenarios.pedestrian_van import ImpactConfig, build_pedestrian_van
+    from hbexu.simulation import release_system
+
+    config = ImpactConfig().replace(solver={"end_time_s": end_time_s})
+    times = []
+    for _ in range(solves + 1):
+        mbs = exu.SystemContainer().AddSystem()
+        system = build_pedestrian_van(mbs, config)
+        info, error = solve(mbs, system, config)
+        release_system(mbs)
+        if info is None:
+            raise RuntimeError(f"the validation impact failed: {error}")
+        times.append(info.wall_time_s)
+    return statistics.median(times[1:])
+
+
+def _solo_processes(count: int, solves: int, end_time_s: float, cache: str) -> list[float]:
+    """:func:`solo_solves` in ``count`` new processes started together (sharing the settled-stance cache
+    ``cache``); each one's median."""
+    import os
+
+    from hbexu.cache import CACHE_DIR_VARIABLE
+
+    command = [sys.executable, "-m", "hbexu.study.bench", "solo", str(solves), repr(end_time_s)]
+    environment = {**os.environ, CACHE_DIR_VARIABLE: cache}
+    started = [subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=environment)
+               for _ in range(count)]
+    medians = []
+    for process in started:
+        out, err = process.communicate()
+        if process.returncode != 0:
+            last = (err.strip().splitlines() or ["no message"])[-1]
+            raise RuntimeError(f"a side-by-side solve process failed (exit code {process.returncode}): {last}")
+        medians.append(float(json.loads(out.strip().splitlines()[-1])))
+    return medians
+
+
+def machine_slowdown(counts: Sequence[int], solves: int = 6, end_time_s: float = 0.3) -> dict[int, float]:
+    """How much slower a validation solve (of ``end_time_s``, as the study's cases) runs in each of ``count`` plain
+    processes side by side than in one process alone, just before (the median of the processes' medians over the
+    one's), for each count above 1:
+    what the machine gives more workers whatever they run (a shared machine's other load, shared caches). A study
+    on ``count`` workers can reach at most ``count / slowdown`` times one worker's throughput."""
+    with tempfile.TemporaryDirectory() as cache:
+        alone = _solo_processes(1, solves, end_time_s, cache)[0]
+        return {count: statistics.median(_solo_processes(count, solves, end_time_s, cache)) / alone
+                for count in counts if count > 1}
+
+
 def sweep_benchmark(workers: Sequence[int] = (1, 2), cases: int = 8, end_time_s: float = 0.3,
                     rounds: int = 1) -> list[dict[str, Any]]:
     """Run the same study from scratch for each worker count, each in a new process
@@ -96,7 +151,8 @@ def sweep_benchmark(workers: Sequence[int] = (1, 2), cases: int = 8, end_time_s:
         Per worker count: ``workers``, ``cases``, ``rounds``, the median over the rounds of each of
         :data:`MEDIAN_KEYS`, ``cases_per_minute_range`` (lowest, highest) and ``cases_per_minute_runs`` (each
         round's, in order: the counts of a round ran one after the other, so their ratio compares like with like
-        on a machine whose speed drifts).
+        on a machine whose speed drifts); for each count above 1 also ``machine_slowdown_runs``, each round's
+        :func:`machine_slowdown` measured right after its studies, and their median ``machine_slowdown``.
     """
     from hbexu.config import check_count
     from hbexu.study.executors import check_workers
@@ -107,17 +163,27 @@ def sweep_benchmark(workers: Sequence[int] = (1, 2), cases: int = 8, end_time_s:
     for count in workers:
         check_workers(count, None)
     runs: dict[int, list[dict[str, Any]]] = {count: [] for count in workers}
+    slowdowns: dict[int, list[float]] = {count: [] for count in workers if count > 1}
     for _ in range(rounds):
         for count in workers:
             runs[count].append(_in_new_process(count, cases, end_time_s))
+        for count, slowdown in machine_slowdown(list(slowdowns), end_time_s=end_time_s).items():
+            slowdowns[count].append(slowdown)
     rows = []
     for count, results in runs.items():
         rates = [r["cases_per_minute"] for r in results]
         rows.append({"workers": count, "cases": results[0]["cases"], "rounds": rounds,
                      **{key: statistics.median(r[key] for r in results) for key in MEDIAN_KEYS},
                      "cases_per_minute_range": (min(rates), max(rates)), "cases_per_minute_runs": rates})
+        if count in slowdowns:
+            rows[-1].update(machine_slowdown=statistics.median(slowdowns[count]),
+                            machine_slowdown_runs=slowdowns[count])
     return rows
 
 
-if __name__ == "__main__":  # one count, for sweep_benchmark: workers, cases, end time; prints the row as JSON
-    print(json.dumps(study_throughput(int(sys.argv[1]), int(sys.argv[2]), float(sys.argv[3]))))
+if __name__ == "__main__":  # for sweep_benchmark: a count's study (workers, cases, end time: its row as JSON), or
+    # "solo" with solves and end time (solo_solves' median)
+    if sys.argv[1] == "solo":
+        print(json.dumps(solo_solves(int(sys.argv[2]), float(sys.argv[3]))))
+    else:
+        print(json.dumps(study_throughput(int(sys.argv[1]), int(sys.argv[2]), float(sys.argv[3]))))
