@@ -255,6 +255,7 @@ def test_the_machine_slowdown_times_real_processes_alone_and_side_by_side():
 
     slowdown = bench.machine_slowdown([1, 2], solves=1, end_time_s=0.01)
     assert list(slowdown) == [2] and 0.2 < slowdown[2] < 20.0
+    assert bench.machine_slowdown([1]) == {}  # nothing to compare: no process started
 
 
 def test_a_study_benchmark_process_that_fails_says_so():

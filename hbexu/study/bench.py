@@ -133,6 +133,8 @@ def machine_slowdown(counts: Sequence[int], solves: int = 6, end_time_s: float =
     one's), for each count above 1:
     what the machine gives more workers whatever they run (a shared machine's other load, shared caches). A study
     on ``count`` workers can reach at most ``count / slowdown`` times one worker's throughput."""
+    if all(count <= 1 for count in counts):
+        return {}
     with tempfile.TemporaryDirectory() as cache:
         alone = _solo_processes(1, solves, end_time_s, cache)[0]
         return {count: statistics.median(_solo_processes(count, solves, end_time_s, cache)) / alone
