@@ -106,7 +106,7 @@ def _finished(document: dict[str, Any] | None, retry_failed: bool) -> bool:
 
 
 def _prepare_outputs() -> None:
-    """Import the libraries of the table and the plots (matplotlib, pyarrow and with it pandas: 0.8 s), run in a
+    """Import the libraries of the table and the plots (matplotlib 0.55 s, pyarrow 0.13 s), run in a
     thread while the cases run: after the last case every worker would otherwise wait for them. An error is
     left to the import where the outputs are written, which raises it."""
     from hbexu.study.plots import prepare_plotting

@@ -40,15 +40,46 @@ def study_table(study: Study, out_dir: str | Path) -> StudyTable:
 
 
 def prepare_parquet() -> None:
-    """Import pyarrow and make its first conversion, which imports pandas when it is installed (0.4 s in all),
-    ahead of :func:`write_table` (the study runner calls this in a thread while the cases run); nothing
-    without pyarrow."""
+    """Import pyarrow ahead of :func:`write_table` (the study runner calls this in a thread while the cases run);
+    nothing without pyarrow."""
     try:
-        import pyarrow as pa
+        import pyarrow  # noqa: F401
         import pyarrow.parquet  # noqa: F401
     except ImportError:
         return
-    pa.array([0.0])
+
+
+def arrow_array(values: list[Any]) -> Any:
+    """A table column as the Arrow array that ``pyarrow.array`` infers for it (null, bool, int64, float64 for ints
+    and floats together, or string, with None as missing), built from its buffers: pyarrow's own conversion
+    imports pandas when it is installed (0.37 s of CPU time in a study's process, beside the workers), its
+    buffers do not. Any other mixture of values goes to ``pyarrow.array``."""
+    import numpy as np
+    import pyarrow as pa
+
+    count = len(values)
+    valid = np.array([value is not None for value in values], dtype=bool)
+    kinds = {type(value) for value in values if value is not None}
+    bitmap = None if valid.all() else pa.py_buffer(np.packbits(valid, bitorder="little"))
+    if not kinds:
+        return pa.nulls(count)
+    if kinds == {bool}:
+        bits = np.packbits(np.array([bool(value) for value in values], dtype=bool), bitorder="little")
+        return pa.Array.from_buffers(pa.bool_(), count, [bitmap, pa.py_buffer(bits)])
+    if kinds <= {int, float}:
+        kind = (np.int64, pa.int64()) if kinds == {int} else (np.float64, pa.float64())
+        try:
+            data = np.array([0 if value is None else value for value in values], dtype=kind[0])
+        except OverflowError:  # an int beyond int64: pyarrow's own error
+            return pa.array(values)
+        return pa.Array.from_buffers(kind[1], count, [bitmap, pa.py_buffer(data)])
+    if kinds == {str}:
+        encoded = [b"" if value is None else value.encode() for value in values]
+        offsets = np.concatenate([[0], np.cumsum([len(item) for item in encoded])])
+        if offsets[-1] < 2**31:
+            return pa.Array.from_buffers(pa.string(), count, [bitmap, pa.py_buffer(offsets.astype(np.int32)),
+                                                             pa.py_buffer(b"".join(encoded))])
+    return pa.array(values)
 
 
 def write_table(table: StudyTable, out_dir: str | Path) -> list[Path]:
@@ -61,7 +92,8 @@ def write_table(table: StudyTable, out_dir: str | Path) -> list[Path]:
         import pyarrow.parquet as pq
     except ImportError:
         return paths
-    arrow = pa.table({name: list(table.column(name)) for name in table.columns})
+    arrow = pa.Table.from_arrays([arrow_array(list(table.column(name))) for name in table.columns],
+                                 names=list(table.columns))
     buffer = pa.BufferOutputStream()
     pq.write_table(arrow, buffer)
     paths.append(out / "results.parquet")
