@@ -1,5 +1,5 @@
 """The study table's Parquet file: its columns built from Arrow buffers equal what pyarrow's own conversion infers,
-without the pandas import that conversion makes (0.37 s of a study's process, beside its workers)."""
+without the pandas import that conversion makes (0.22-0.29 s of a study's process, beside its workers)."""
 
 from __future__ import annotations
 

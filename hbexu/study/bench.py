@@ -86,24 +86,12 @@ def _in_new_process(workers: int, cases: int, end_time_s: float) -> dict[str, An
 
 def solo_solves(solves: int, end_time_s: float) -> float:
     """The median solve time (s) of ``solves`` validation impacts of ``end_time_s`` run in this process one after
-    the other, after one that warms it up (imports, the settled stance)."""
-    import exudyn as exu
-
-    from hbexu.scenarios.impact import solve
-    from hbexu.scenarios.pedestrian_van import ImpactConfig, build_pedestrian_van
-    from hbexu.simulation import release_system
+    the other, after one that warms it up (:func:`hbexu.bench.impact.impact_benchmark`)."""
+    from hbexu.bench.impact import impact_benchmark
+    from hbexu.scenarios.pedestrian_van import ImpactConfig
 
     config = ImpactConfig().replace(solver={"end_time_s": end_time_s})
-    times = []
-    for _ in range(solves + 1):
-        mbs = exu.SystemContainer().AddSystem()
-        system = build_pedestrian_van(mbs, config)
-        info, error = solve(mbs, system, config)
-        release_system(mbs)
-        if info is None:
-            raise RuntimeError(f"the validation impact failed: {error}")
-        times.append(info.wall_time_s)
-    return statistics.median(times[1:])
+    return float(impact_benchmark(config, repeats=solves)["median"]["solve_s"])
 
 
 def _solo_processes(count: int, solves: int, end_time_s: float, cache: str) -> list[float]:

@@ -52,7 +52,7 @@ def prepare_parquet() -> None:
 def arrow_array(values: list[Any]) -> Any:
     """A table column as the Arrow array that ``pyarrow.array`` infers for it (null, bool, int64, float64 for ints
     and floats together, or string, with None as missing), built from its buffers: pyarrow's own conversion
-    imports pandas when it is installed (0.37 s of CPU time in a study's process, beside the workers), its
+    imports pandas when it is installed (0.22-0.29 s of CPU time in a study's process, beside the workers), its
     buffers do not. Any other mixture of values goes to ``pyarrow.array``."""
     import numpy as np
     import pyarrow as pa
