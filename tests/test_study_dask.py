@@ -213,7 +213,7 @@ def test_the_study_benchmark_command_refuses_bad_cases_before_it_prints_anything
 def test_each_count_of_the_study_benchmark_runs_in_a_new_process(monkeypatch):
     """A count run after another in one process would find the table's and plots' libraries imported (0.8 s of a
     study of 8 cases); the rounds alternate the counts and give their medians."""
-    import hbexu.study.bench as bench
+    import hbexu.bench.study as bench
 
     calls = []
 
@@ -251,7 +251,7 @@ def test_each_count_of_the_study_benchmark_runs_in_a_new_process(monkeypatch):
 def test_the_machine_slowdown_times_real_processes_alone_and_side_by_side():
     """Two new processes each solve short validation impacts at once, after one alone: their ratio is a time ratio
     of real runs (positive, finite), for each count above 1."""
-    import hbexu.study.bench as bench
+    import hbexu.bench.study as bench
 
     slowdown = bench.machine_slowdown([1, 2], solves=1, end_time_s=0.01)
     assert list(slowdown) == [2] and 0.2 < slowdown[2] < 20.0
@@ -259,7 +259,7 @@ def test_the_machine_slowdown_times_real_processes_alone_and_side_by_side():
 
 
 def test_a_study_benchmark_process_that_fails_says_so():
-    import hbexu.study.bench as bench
+    import hbexu.bench.study as bench
 
     with pytest.raises(RuntimeError, match="process for 1 worker"):
         bench._in_new_process(1, 0, 0.01)  # 0 cases: the child's error

@@ -3,7 +3,7 @@
 One module per benchmark, each a function returning plain values: :mod:`~hbexu.bench.model` (the free model
 with its joint-limit functions), :mod:`~hbexu.bench.impact` (the pedestrian-van impact), :mod:`~hbexu.bench.memory`
 (resident memory per case), :mod:`~hbexu.bench.process` (whole simulate processes, with and without the
-disk cache); the study throughput is :func:`hbexu.study.bench.sweep_benchmark`.
+disk cache), :mod:`~hbexu.bench.study` (parameter-study throughput per worker count).
 ``hbexu bench CASE`` (:mod:`~hbexu.bench.command`) prints them.
 """
 

@@ -129,7 +129,7 @@ def _study_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def study_lines(rows: list[dict[str, Any]]) -> list[str]:
-    """What ``bench study`` prints (:func:`hbexu.study.bench.sweep_benchmark`'s rows)."""
+    """What ``bench study`` prints (:func:`hbexu.bench.study.sweep_benchmark`'s rows)."""
     lines = []
     for row in rows:
         low, high = row["cases_per_minute_range"]
@@ -157,7 +157,7 @@ def study_lines(rows: list[dict[str, Any]]) -> list[str]:
 
 
 def _study(args: argparse.Namespace) -> int:
-    from hbexu.study.bench import speed_study, sweep_benchmark
+    from hbexu.bench.study import speed_study, sweep_benchmark
 
     speed_study(args.cases, args.end_time)  # its input errors before the heading
     _print(f"pedestrian-van study: {args.cases} cases of {args.end_time} s each (van speeds from 20 km/h), from "

@@ -1,6 +1,6 @@
 """Benchmark of parameter studies: cases per minute on local Dask clusters of 1, 2, ... worker processes.
 
-Every worker count runs in a process of its own (``python -m hbexu.study.bench``): a count run after another in
+Every worker count runs in a process of its own (``python -m hbexu.bench.study``): a count run after another in
 the same process would find the libraries of the study's table and plots imported already (0.8 s of a study
 of 8 cases: the first count measured paid them, the later ones not).
 """
@@ -75,7 +75,7 @@ def study_throughput(workers: int, cases: int = 8, end_time_s: float = 0.3) -> d
 
 def _in_new_process(workers: int, cases: int, end_time_s: float) -> dict[str, Any]:
     """:func:`study_throughput` in a new Python process."""
-    command = [sys.executable, "-m", "hbexu.study.bench", str(workers), str(cases), repr(end_time_s)]
+    command = [sys.executable, "-m", "hbexu.bench.study", str(workers), str(cases), repr(end_time_s)]
     done = subprocess.run(command, capture_output=True, text=True)
     if done.returncode != 0:
         last = (done.stderr.strip().splitlines() or ["no message"])[-1]
@@ -101,7 +101,7 @@ def _solo_processes(count: int, solves: int, end_time_s: float, cache: str) -> l
 
     from hbexu.cache import CACHE_DIR_VARIABLE
 
-    command = [sys.executable, "-m", "hbexu.study.bench", "solo", str(solves), repr(end_time_s)]
+    command = [sys.executable, "-m", "hbexu.bench.study", "solo", str(solves), repr(end_time_s)]
     environment = {**os.environ, CACHE_DIR_VARIABLE: cache}
     started = [subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=environment)
                for _ in range(count)]
