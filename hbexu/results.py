@@ -55,14 +55,16 @@ RESULT_FILES = ("results.json", "channels.npz", "channels.csv", "poses.npz")
 
 
 def library_versions() -> dict[str, str]:
-    """Versions of hbexu, Exudyn, numpy, scipy and Python."""
+    """Versions of hbexu, Exudyn, numpy, scipy and Python, and whether the pair gaps were compiled
+    (``gap_kernel``: ``"compiled"`` or ``"numpy"``, which agree to rounding: :mod:`hbexu.contact.pairs`)."""
     import exudyn
 
     from hbexu import __version__
-    from hbexu.versions import scipy_version
+    from hbexu.versions import gap_kernel, scipy_version
 
     return {"hbexu": __version__, "exudyn": exudyn.__version__, "numpy": np.__version__,
-            "scipy": scipy_version(), "python": platform.python_version()}
+            "scipy": scipy_version(), "python": platform.python_version(),
+            "gap_kernel": "numpy" if gap_kernel() is None else "compiled"}
 
 
 def _npz_bytes(arrays: Mapping[str, np.ndarray]) -> bytes:

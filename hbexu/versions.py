@@ -2,9 +2,11 @@
 
 from __future__ import annotations
 
+import importlib
 import importlib.util
 import re
 from pathlib import Path
+from types import ModuleType
 
 #: how scipy's version.py states its version
 _SCIPY_VERSION = re.compile(r'^version = ["\']([^"\']+)["\']$', re.MULTILINE)
@@ -22,3 +24,12 @@ def scipy_version() -> str:
     import scipy
 
     return scipy.__version__
+
+
+def gap_kernel() -> ModuleType | None:
+    """The pair gaps' compiled extension (``hbexu/contact/_gapkernel.c``), or None where it was not built (the
+    extension is optional: without a C compiler the package installs and computes the gaps in numpy)."""
+    try:
+        return importlib.import_module("hbexu.contact._gapkernel")
+    except ImportError:
+        return None

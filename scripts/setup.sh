@@ -5,8 +5,10 @@
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 # libgl1, libx11-6: import exudyn; xvfb, xauth: off-screen OpenGL rendering (hbexu render);
-# libpango-1.0-0, libpangoft2-1.0-0, libharfbuzz-subset0, fonts-dejavu-core: WeasyPrint (the report's PDF)
-DEBIAN_PACKAGES=(libgl1 libx11-6 xvfb xauth libpango-1.0-0 libpangoft2-1.0-0 libharfbuzz-subset0 fonts-dejavu-core)
+# libpango-1.0-0, libpangoft2-1.0-0, libharfbuzz-subset0, fonts-dejavu-core: WeasyPrint (the report's PDF);
+# gcc, libc6-dev: the pair gaps' compiled extension (hbexu/contact/_gapkernel.c; without them the gaps run in numpy)
+DEBIAN_PACKAGES=(libgl1 libx11-6 xvfb xauth libpango-1.0-0 libpangoft2-1.0-0 libharfbuzz-subset0 fonts-dejavu-core
+                 gcc libc6-dev)
 
 missing=()
 if command -v dpkg >/dev/null 2>&1; then
@@ -35,9 +37,9 @@ if [ ! -x "$ROOT/.venv/bin/python" ]; then
     "$PYTHON" -m venv "$ROOT/.venv"
   fi
 fi
-# reinstall only when the project metadata changed
+# reinstall only when the project metadata or the compiled extension's source changed
 stamp="$ROOT/.venv/.hbexu-installed"
-want="$(sha256sum "$ROOT/pyproject.toml" | cut -d' ' -f1)"
+want="$(cat "$ROOT/pyproject.toml" "$ROOT/hbexu/contact/_gapkernel.c" | sha256sum | cut -d' ' -f1)"
 if [ ! -f "$stamp" ] || [ "$(cat "$stamp")" != "$want" ]; then
   echo "setup: installing hbexu and its dependencies into .venv" >&2
   log="$ROOT/.venv/pip-install.log"

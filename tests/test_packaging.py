@@ -22,7 +22,7 @@ PACKAGE_DATA = ("hbexu/py.typed", "hbexu/data/PROVENANCE.md", "hbexu/data/gebod_
                 "hbexu/report/templates/report.css")
 #: what a clone does not have: the environment, outputs, build leftovers (at the top) and caches (anywhere)
 TOP_LEVEL_IGNORED = {".venv", "out", ".git", "build", "dist"}
-CACHES = shutil.ignore_patterns("__pycache__", "*.egg-info", ".pytest_cache")
+CACHES = shutil.ignore_patterns("__pycache__", "*.egg-info", ".pytest_cache", "*.so")
 
 
 def source_ignored(folder, names):
@@ -39,7 +39,7 @@ def test_wheel_and_sdist_build_and_install_into_a_clean_environment(tmp_path):
     source = tmp_path / "source"
     shutil.copytree(ROOT, source, ignore=source_ignored)  # the tree as cloned, without build leftovers
     run([sys.executable, "-m", "build", "--outdir", tmp_path / "dist", source], tmp_path)
-    (wheel,) = (tmp_path / "dist").glob("hbexu-*-py3-none-any.whl")
+    (wheel,) = (tmp_path / "dist").glob("hbexu-*.whl")  # for this platform: the gap kernel is compiled
     (sdist,) = (tmp_path / "dist").glob("hbexu-*.tar.gz")
     assert sdist.stat().st_size > 100_000
     with zipfile.ZipFile(wheel) as archive:
@@ -47,6 +47,7 @@ def test_wheel_and_sdist_build_and_install_into_a_clean_environment(tmp_path):
     missing = [name for name in PACKAGE_DATA if name not in names]
     assert not missing, f"the wheel lacks {missing}"
     assert sum(name.startswith("hbexu/data/meshes/") and name.endswith(".obj") for name in names) == 15
+    assert any(name.startswith("hbexu/contact/_gapkernel") for name in names), "the wheel lacks the gap kernel"
 
     venv = tmp_path / "venv"
     run([sys.executable, "-m", "venv", venv], tmp_path)
@@ -56,6 +57,8 @@ def test_wheel_and_sdist_build_and_install_into_a_clean_environment(tmp_path):
     elsewhere.mkdir()
     where = run([venv / "bin" / "python", "-c", "import hbexu; print(hbexu.__file__)"], elsewhere)
     assert str(venv) in where
+    assert run([venv / "bin" / "python", "-c", "import hbexu.contact.pairs as p; print(p.GAP_KERNEL)"],
+               elsewhere).strip() == "compiled"
     assert '"segments"' in run([venv / "bin" / "hbexu", "model", "--json"], elsewhere)
     run([venv / "bin" / "hbexu", "simulate", "pedestrian-van", "--end-time", "0.09", "--quiet", "--out", "run"],
         elsewhere)

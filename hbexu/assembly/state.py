@@ -69,6 +69,7 @@ class NodeStates:
         self._reference = np.array(references).reshape(-1, self._size)
         self._columns = np.array(starts)[:, None] + np.arange(self._size)[None, :]
         self._time: float | None = None
+        self._rotations: np.ndarray | None = None
 
     @property
     def time_s(self) -> float:
@@ -88,18 +89,28 @@ class NodeStates:
         #: every ODE2 coordinate of the system (not only these nodes'), as Exudyn has them now
         self.coordinates = np.asarray(self._mbs.systemData.GetODE2Coordinates())
         q = self.coordinates[self._columns] + self._reference
+        #: each node's total coordinates (reference + current), (n, 6) or (n, 7)
+        self.total_coordinates = q
         q_t = np.asarray(self._mbs.systemData.GetODE2Coordinates_t())[self._columns]
         self.velocities_m_s = q_t[:, :3]
         if self._size == 6:
-            self.positions_m, self.rotations = rigid_node_poses(q)
+            # the rotation matrices on first use: the compiled pair gaps make their own
+            self.positions_m, self._rotations = q[:, :3], None
             self.angular_velocities_local_rad_s = q_t[:, 3:]
         else:
             e = q[:, 3:] / np.linalg.norm(q[:, 3:], axis=-1, keepdims=True)  # normalised once, for both
-            self.positions_m, self.rotations = q[:, :3], euler_parameters_to_matrix(e, normalised=True)
+            self.positions_m, self._rotations = q[:, :3], euler_parameters_to_matrix(e, normalised=True)
             e0, e1, e2, e3 = e.T
             g = np.stack([np.stack([-e1, e0, e3, -e2], 1), np.stack([-e2, -e3, e0, e1], 1),
                           np.stack([-e3, e2, -e1, e0], 1)], 1)  # (n, 3, 4): body-frame G of Euler parameters
             self.angular_velocities_local_rad_s = 2.0 * np.einsum("nij,nj->ni", g, q_t[:, 3:])
+
+    @property
+    def rotations(self) -> np.ndarray:
+        """Rotation matrices of the nodes (n, 3, 3), global from node frame, at the state last read."""
+        if self._rotations is None:
+            self._rotations = rotation_vector_to_matrix(self.total_coordinates[:, 3:])
+        return self._rotations
 
 
 def rigid_node_poses(coordinates: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

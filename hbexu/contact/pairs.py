@@ -37,6 +37,13 @@ from hbexu.assembly.state import NodeStates
 from hbexu.contact.laws import ContactLaw, Layer
 from hbexu.errors import HbexuInputError
 from hbexu.stability import DAMPING_STEP_PRODUCT, REFERENCE_STEP_S
+from hbexu.versions import gap_kernel
+
+_gapkernel = gap_kernel()
+#: how :meth:`PairContacts.gaps_m` works the gaps out: ``"compiled"`` (``hbexu/contact/_gapkernel.c``, one call)
+#: or ``"numpy"`` (the extension not built); the two agree to a few units in the last place (tested), which can
+#: move a chaotic run to rest at rounding, so result files name the one that computed them
+GAP_KERNEL = "numpy" if _gapkernel is None else "compiled"
 
 #: The restitution model's damping coefficient is |f(e)| F / v_impact (F the elastic force, f(e) the model's
 #: factor, v_impact the speed the pair was struck at, Exudyn's impact model 2). Exudyn damps impacts slower
@@ -254,6 +261,8 @@ class PairContacts:
         #: how many times a free pool object was moved to another placement
         self.object_moves = 0
         self._moved = False
+        # the compiled gaps' tables (made on the first measurement, once the node states exist)
+        self._kernel: tuple[NDArray[Any], ...] | None = None
 
     # building -------------------------------------------------------------------------------------------
     def _sphere_id(self, sphere: Sphere) -> int:
@@ -541,8 +550,45 @@ class PairContacts:
         """Every pair's surface gap now, m: a lower bound for sphere-triangle pairs (the distance to the
         triangle's plane combined with that outside its farthest edge), exact for sphere pairs.
 
-        Per body that carries triangles, the bound of every sphere to every triangle is two small matrix
-        products (sphere centres in the body frame against the planes and against the edge normals)."""
+        In one compiled call where the extension is built and the nodes are rotation-vector nodes (about 20 us
+        against 90 us for the pedestrian-van case's 3 787 pairs), else :meth:`gaps_numpy_m`."""
+        states = self.states
+        states.read()
+        if _gapkernel is None or states.total_coordinates.shape[1] != 6:
+            return self.gaps_numpy_m()
+        if self._kernel is None:
+            self._kernel = self._kernel_tables()
+        gaps = np.empty(len(self._pairs))
+        _gapkernel.gaps(states.total_coordinates, *self._kernel, gaps)
+        return gaps
+
+    def _kernel_tables(self) -> tuple[NDArray[Any], ...]:
+        """The tables of :meth:`gaps_numpy_m` as the compiled gaps take them (``_gapkernel.c``): per body its
+        state row (-1: fixed) and first triangle, per triangle its plane, its edge normals edge by edge."""
+        states = self.states
+        rows, counts = [], []
+        normals, plane_offsets, outward, edge_offsets = [np.zeros((0, 3))], [np.zeros(0)], [np.zeros((0, 3, 3))], \
+            [np.zeros((0, 3))]
+        for node, normal, planes, edges, edge_planes in self._bodies:
+            n = len(planes)
+            rows.append(-1 if node is None else states.index(node))
+            counts.append(n)
+            normals.append(normal.T)
+            plane_offsets.append(planes)
+            outward.append(edges.T.reshape(3, n, 3).transpose(1, 0, 2))  # columns edge by edge -> (triangle, edge)
+            edge_offsets.append(edge_planes.reshape(3, n).T)
+        scratch = np.empty(9 * len(states.nodes) + 3 * len(self._local) + len(self._local) * sum(counts) +
+                           len(self._ss_spheres[0]))
+        tables = (self._sphere_rows, self._local, np.array(rows, dtype=np.int64),
+                  np.cumsum([0] + counts, dtype=np.int64), np.concatenate(normals), np.concatenate(plane_offsets),
+                  np.concatenate(outward), np.concatenate(edge_offsets), self._st_flat, self._st_radius,
+                  self._ss_spheres[0], self._ss_spheres[1], self._ss_row, self._ss_touch, scratch)
+        return tuple(np.ascontiguousarray(table) for table in tables)
+
+    def gaps_numpy_m(self) -> NDArray[np.float64]:
+        """:meth:`gaps_m` in numpy: per body that carries triangles, the bound of every sphere to every triangle
+        is two small matrix products (sphere centres in the body frame against the planes and against the edge
+        normals)."""
         centres = self.sphere_centres_m()
         tables = []
         for node, normals, plane_offsets, outward, edge_offsets in self._bodies:

@@ -1,0 +1,127 @@
+"""The pair gaps: the compiled path (``hbexu/contact/_gapkernel.c``) against the numpy path and against the exact
+distances, on the pedestrian-van case's 3 787 pairs (road and van triangles, sphere pairs, layers) in postures
+no run reaches (every segment and the van turned at random, up to 3 rad, and at no rotation), and its refusal of
+arrays it cannot take."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import hbexu.contact.pairs as pairs_module
+from hbexu.contact.pairs import _point_triangle_distance
+from hbexu.versions import gap_kernel
+
+compiled = pytest.mark.skipif(gap_kernel() is None, reason="the gap kernel was not built (no C compiler)")
+
+
+@pytest.fixture(scope="module")
+def van_pairs():
+    import exudyn as exu
+
+    from hbexu.scenarios.pedestrian_van import ImpactConfig, build_pedestrian_van
+
+    container = exu.SystemContainer()
+    mbs = container.AddSystem()
+    system = build_pedestrian_van(mbs, ImpactConfig())
+    mbs.Assemble()
+    yield mbs, system.recorder.pairs, container
+    mbs.Reset()
+
+
+def _set_state(mbs, pairs, rng, turn_rad):
+    """Every node of the pairs moved by up to 0.3 m and turned by up to ``turn_rad`` (0: no rotation at all)."""
+    states = pairs.states
+    q = np.array(mbs.systemData.GetODE2Coordinates())
+    for node in states.nodes:
+        start = int(mbs.systemData.GetNodeLTGODE2(node)[0])
+        reference = np.asarray(mbs.GetNodeParameter(node, "referenceCoordinates"), dtype=float)
+        q[start:start + 3] = rng.uniform(-0.3, 0.3, 3)
+        axis = rng.normal(size=3)
+        q[start + 3:start + 6] = -reference[3:] + turn_rad * rng.uniform(0, 1) * axis / np.linalg.norm(axis)
+    mbs.systemData.SetODE2Coordinates(q.tolist())
+    states._time = None  # the same time as before: read anew
+
+
+def _exact_gaps(pairs):
+    centres = pairs.sphere_centres_m()
+    triangles = pairs._triangles_global()[pairs._st_triangle_global]
+    st = _point_triangle_distance(centres[pairs._st_sphere], triangles) - pairs._st_radius
+    ss = np.linalg.norm(centres[pairs._ss_a] - centres[pairs._ss_b], axis=1) - pairs._ss_touch
+    return st, ss
+
+
+@compiled
+@pytest.mark.parametrize("turn_rad", [0.0, 0.5, 3.0])
+def test_compiled_gaps_equal_the_numpy_gaps_and_bound_the_exact_ones(van_pairs, turn_rad):
+    mbs, pairs, _ = van_pairs
+    rng = np.random.default_rng(int(10 * turn_rad))
+    for _ in range(5):
+        _set_state(mbs, pairs, rng, turn_rad)
+        gaps, reference = pairs.gaps_m(), pairs.gaps_numpy_m()
+        assert pairs_module.GAP_KERNEL == "compiled" and gaps.shape == reference.shape == (pairs.count,)
+        np.testing.assert_allclose(gaps, reference, rtol=0, atol=1e-14)
+        st, ss = _exact_gaps(pairs)
+        count = len(st)
+        assert np.all(gaps[:count] <= st + 1e-12)  # a lower bound for triangles ...
+        np.testing.assert_allclose(gaps[count:], ss, rtol=0, atol=1e-13)  # ... exact for two spheres
+        assert np.mean(np.isclose(gaps[:count], st, rtol=0, atol=1e-12)) > 0.3  # the plane's distance often is
+
+
+def test_without_the_extension_the_numpy_path_gives_the_gaps(van_pairs, monkeypatch):
+    mbs, pairs, _ = van_pairs
+    _set_state(mbs, pairs, np.random.default_rng(7), 1.0)
+    monkeypatch.setattr(pairs_module, "_gapkernel", None)
+    np.testing.assert_array_equal(pairs.gaps_m(), pairs.gaps_numpy_m())
+    st, ss = _exact_gaps(pairs)
+    np.testing.assert_allclose(pairs.gaps_m()[len(st):], ss, rtol=0, atol=1e-13)
+
+
+@compiled
+def test_the_kernel_names_the_array_it_cannot_take(van_pairs):
+    mbs, pairs, _ = van_pairs
+    pairs.gaps_m()
+    tables = list(pairs._kernel)
+    q = pairs.states.total_coordinates
+    kernel = gap_kernel()
+
+    def call(*changed):
+        arguments = [q, *tables, np.empty(pairs.count)]
+        for index, value in changed:
+            arguments[index] = value
+        kernel.gaps(*arguments)
+
+    with pytest.raises(TypeError, match="q must be a float64 array"):
+        call((0, q.astype(np.float32)))
+    with pytest.raises(TypeError, match="local must be a C-contiguous array"):
+        call((2, np.asfortranarray(np.tile(tables[1], (1, 2)))[:, :3]))
+    with pytest.raises(TypeError, match="sphere_rows must be a int64 array"):
+        call((1, tables[0].astype(float)))
+    with pytest.raises(TypeError, match="out must be a C-contiguous writable array"):
+        out = np.empty(pairs.count)
+        out.flags.writeable = False
+        call((16, out))
+    with pytest.raises(ValueError, match="sizes do not match"):
+        call((16, np.empty(pairs.count - 1)))
+    with pytest.raises(IndexError, match=r"st_flat\[0\] is out of the table"):
+        bad = tables[8].copy()
+        bad[0] = 10**9
+        call((9, bad))
+    with pytest.raises(IndexError, match="sphere_rows"):
+        bad = tables[0].copy()
+        bad[-1] = -1
+        call((1, bad))
+    with pytest.raises(TypeError, match="takes 17 arrays"):
+        kernel.gaps(q)
+
+
+def test_the_result_files_name_the_gap_path():
+    from hbexu.results import library_versions
+
+    assert library_versions()["gap_kernel"] == pairs_module.GAP_KERNEL
+
+
+def test_the_set_up_builds_the_gap_kernel():
+    """The README's set-up installs a C compiler and builds the extension: the tests above then check it (an
+    installation without a compiler runs the numpy path, which the test above checks)."""
+    assert gap_kernel() is not None, "hbexu/contact/_gapkernel.c was not built: bash scripts/setup.sh needs gcc"
