@@ -39,7 +39,7 @@ if [ ! -x "$ROOT/.venv/bin/python" ]; then
 fi
 # reinstall only when the project metadata or the compiled extension's source changed
 stamp="$ROOT/.venv/.hbexu-installed"
-want="$(cat "$ROOT/pyproject.toml" "$ROOT/hbexu/contact/_gapkernel.c" | sha256sum | cut -d' ' -f1)"
+want="$(cat "$ROOT/pyproject.toml" "$ROOT/setup.py" "$ROOT/hbexu/contact/_gapkernel.c" | sha256sum | cut -d' ' -f1)"
 if [ ! -f "$stamp" ] || [ "$(cat "$stamp")" != "$want" ]; then
   echo "setup: installing hbexu and its dependencies into .venv" >&2
   log="$ROOT/.venv/pip-install.log"

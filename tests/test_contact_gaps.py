@@ -125,3 +125,40 @@ def test_the_set_up_builds_the_gap_kernel():
     """The README's set-up installs a C compiler and builds the extension: the tests above then check it (an
     installation without a compiler runs the numpy path, which the test above checks)."""
     assert gap_kernel() is not None, "hbexu/contact/_gapkernel.c was not built: bash scripts/setup.sh needs gcc"
+
+
+@compiled
+def test_the_compiled_switching_decides_as_the_numpy_one_to_the_last_bit():
+    from hbexu.contact.pairs import switching, switching_numpy
+
+    rng = np.random.default_rng(3)
+    for case in range(200):
+        n = int(rng.integers(0, 60))
+        gaps = rng.normal(0.02, 0.03, n)
+        margins = rng.choice([0.008, 0.02], n)
+        closing = rng.normal(0.0, 5.0, n) if case % 3 else None
+        initial = rng.random(n) < 0.1 if case % 4 == 0 else None
+        active = rng.random(n) < 0.3
+        if case % 10 == 5 and n:
+            gaps[rng.integers(0, n)] = np.nan  # a broken state decides as numpy does (NaN propagates)
+        if case % 10 == 7 and n and closing is not None:
+            closing[rng.integers(0, n)] = np.nan
+        if case % 7 == 0:
+            active = switching_numpy(gaps, margins, closing, 2e-3, initial, active)[0]  # nothing to switch
+        compiled_result, numpy_result = switching(gaps, margins, closing, 2e-3, initial, active), \
+            switching_numpy(gaps, margins, closing, 2e-3, initial, active)
+        np.testing.assert_array_equal(compiled_result[0], numpy_result[0])
+        np.testing.assert_array_equal(compiled_result[1:3], numpy_result[1:3])  # NaN where numpy has NaN
+        assert compiled_result[3] is numpy_result[3]
+
+
+@compiled
+def test_the_compiled_switching_names_the_array_it_cannot_take():
+    kernel = gap_kernel()
+    gaps, flags = np.zeros(4), np.zeros(4, dtype=bool)
+    with pytest.raises(ValueError, match="margins has 3 items, gaps 4"):
+        kernel.switching(gaps, np.zeros(3), None, 1e-3, None, flags, np.empty(4, dtype=bool))
+    with pytest.raises(TypeError, match="active must be a bool array"):
+        kernel.switching(gaps, gaps, None, 1e-3, None, gaps, np.empty(4, dtype=bool))
+    with pytest.raises(TypeError, match="wanted must be a C-contiguous writable array"):
+        kernel.switching(gaps, gaps, gaps, 1e-3, flags, flags, flags[::-1])

@@ -1,4 +1,5 @@
-/* Every contact pair's gap bound in one call: the compiled path of hbexu.contact.pairs.PairContacts.gaps_m.
+/* Every contact pair's gap bound and the switching decision in one call each: the compiled path of
+ * hbexu.contact.pairs.PairContacts.gaps_m and .update.
  *
  * Between two step chunks the pair switching needs the gap of each of a few thousand sphere-triangle and
  * sphere-sphere pairs. In numpy that is some thirty small array operations (about 90 us a chunk, a tenth of
@@ -23,23 +24,34 @@ typedef struct {
     int held;
 } Buffer;
 
-/* a C-contiguous float64 (or int64) buffer; the error names the argument */
-static int get_buffer(PyObject *object, Buffer *buffer, int integer, int writable, const char *name) {
+enum { FLOAT64, INT64, BOOL };
+static const char *KINDS[] = {"float64", "int64", "bool"};
+
+/* a C-contiguous buffer of one kind of item; the error names the function and the argument */
+static int get_buffer(PyObject *object, Buffer *buffer, int kind, int writable, const char *function,
+                      const char *name) {
     int flags = PyBUF_C_CONTIGUOUS | PyBUF_FORMAT | (writable ? PyBUF_WRITABLE : 0);
     if (PyObject_GetBuffer(object, &buffer->view, flags) < 0) {
-        PyErr_Format(PyExc_TypeError, "gaps: %s must be a C-contiguous%s array", name, writable ? " writable" : "");
+        PyErr_Format(PyExc_TypeError, "%s: %s must be a C-contiguous%s array", function, name,
+                     writable ? " writable" : "");
         return -1;
     }
     buffer->held = 1;
     const char *format = buffer->view.format ? buffer->view.format : "B";
-    int ok = integer ? (strcmp(format, "l") == 0 || strcmp(format, "q") == 0) && buffer->view.itemsize == 8
-                     : strcmp(format, "d") == 0;
+    int ok = kind == FLOAT64 ? strcmp(format, "d") == 0
+           : kind == INT64  ? (strcmp(format, "l") == 0 || strcmp(format, "q") == 0) && buffer->view.itemsize == 8
+                            : strcmp(format, "?") == 0;
     if (!ok) {
-        PyErr_Format(PyExc_TypeError, "gaps: %s must be a %s array, got format %s", name,
-                     integer ? "int64" : "float64", format);
+        PyErr_Format(PyExc_TypeError, "%s: %s must be a %s array, got format %s", function, name, KINDS[kind],
+                     format);
         return -1;
     }
     return 0;
+}
+
+static void release(Buffer *buffers, int n) {
+    for (int i = 0; i < n; i++)
+        if (buffers[i].held) PyBuffer_Release(&buffers[i].view);
 }
 
 static Py_ssize_t count(const Buffer *buffer) { return buffer->view.len / buffer->view.itemsize; }
@@ -66,7 +78,8 @@ enum {
 static const char *NAMES[ARGUMENTS] = {
     "q", "sphere_rows", "local", "body_rows", "triangle_start", "normals", "plane_offsets", "outward",
     "edge_offsets", "st_flat", "st_radius", "ss_a", "ss_b", "ss_row", "ss_touch", "scratch", "out"};
-static const int INTEGER[ARGUMENTS] = {0, 1, 0, 1, 1, 0, 0, 0, 0, 1, 0, 1, 1, 1, 0, 0, 0};
+static const int KIND[ARGUMENTS] = {FLOAT64, INT64, FLOAT64, INT64, INT64, FLOAT64, FLOAT64, FLOAT64, FLOAT64,
+                                    INT64, FLOAT64, INT64, INT64, INT64, FLOAT64, FLOAT64, FLOAT64};
 
 static PyObject *gaps(PyObject *self, PyObject *args) {
     (void)self;
@@ -78,7 +91,8 @@ static PyObject *gaps(PyObject *self, PyObject *args) {
     memset(b, 0, sizeof b);
     PyObject *result = NULL;
     for (int i = 0; i < ARGUMENTS; i++)
-        if (get_buffer(PyTuple_GET_ITEM(args, i), &b[i], INTEGER[i], i == SCRATCH || i == OUT, NAMES[i]) < 0) goto done;
+        if (get_buffer(PyTuple_GET_ITEM(args, i), &b[i], KIND[i], i == SCRATCH || i == OUT, "gaps", NAMES[i]) < 0)
+            goto done;
 
     const double *q = b[Q].view.buf, *local = b[LOCAL].view.buf, *normals = b[NORMALS].view.buf;
     const double *plane_offsets = b[PLANE_OFFSETS].view.buf, *outward = b[OUTWARD].view.buf;
@@ -171,8 +185,65 @@ static PyObject *gaps(PyObject *self, PyObject *args) {
     result = Py_None;
     Py_INCREF(result);
 done:
-    for (int i = 0; i < ARGUMENTS; i++)
-        if (b[i].held) PyBuffer_Release(&b[i].view);
+    release(b, ARGUMENTS);
+    return result;
+}
+
+/* The switching decision of PairContacts.update over every pair, in its order of operations (so the same to
+ * the last bit): wanted = gap < margin, or gap < lead * closing speed (with closing speeds), or an initial
+ * contact (with initial); returns (largest closing speed, at least 0; nearest gap of a pair not wanted, inf
+ * if none; whether wanted differs from active). NaN propagates into the first two as numpy's max and min do. */
+static PyObject *switching(PyObject *self, PyObject *args) {
+    (void)self;
+    PyObject *gaps_object, *margins_object, *closing_object, *initial_object, *active_object, *wanted_object;
+    double lead;
+    if (!PyArg_ParseTuple(args, "OOOdOOO:switching", &gaps_object, &margins_object, &closing_object, &lead,
+                          &initial_object, &active_object, &wanted_object))
+        return NULL;
+    enum { GAPS, MARGINS, CLOSING, INITIAL, ACTIVE, WANTED, N };
+    Buffer b[N];
+    memset(b, 0, sizeof b);
+    PyObject *result = NULL;
+    PyObject *objects[N] = {gaps_object, margins_object, closing_object, initial_object, active_object, wanted_object};
+    static const char *names[N] = {"gaps", "margins", "closing", "initial", "active", "wanted"};
+    static const int kinds[N] = {FLOAT64, FLOAT64, FLOAT64, BOOL, BOOL, BOOL};
+    for (int i = 0; i < N; i++) {
+        if ((i == CLOSING || i == INITIAL) && objects[i] == Py_None) continue;
+        if (get_buffer(objects[i], &b[i], kinds[i], i == WANTED, "switching", names[i]) < 0) goto done;
+    }
+    Py_ssize_t n = count(&b[GAPS]);
+    for (int i = 1; i < N; i++)
+        if (b[i].held && count(&b[i]) != n) {
+            PyErr_Format(PyExc_ValueError, "switching: %s has %zd items, gaps %zd", names[i], count(&b[i]), n);
+            goto done;
+        }
+    const double *gaps = b[GAPS].view.buf, *margins = b[MARGINS].view.buf;
+    const double *closing = b[CLOSING].held ? b[CLOSING].view.buf : NULL;
+    const char *initial = b[INITIAL].held ? b[INITIAL].view.buf : NULL, *active = b[ACTIVE].view.buf;
+    char *wanted = b[WANTED].view.buf;
+    double largest = 0.0, nearest = Py_HUGE_VAL;
+    int differs = 0, nan_closing = 0, nan_gap = 0;
+    for (Py_ssize_t i = 0; i < n; i++) {
+        double gap = gaps[i];
+        char want = gap < margins[i];
+        if (closing) {
+            double speed = closing[i];
+            want |= gap < lead * speed;
+            if (speed != speed) nan_closing = 1;
+            else if (speed > largest) largest = speed;
+        }
+        if (initial) want |= initial[i] != 0;
+        wanted[i] = want;
+        if (!want) {
+            if (gap != gap) nan_gap = 1;
+            else if (gap < nearest) nearest = gap;
+        }
+        differs |= want != (active[i] != 0);
+    }
+    result = Py_BuildValue("ddO", nan_closing ? Py_NAN : largest, nan_gap ? Py_NAN : nearest,
+                           differs ? Py_True : Py_False);
+done:
+    release(b, N);
     return result;
 }
 
@@ -180,6 +251,9 @@ static PyMethodDef METHODS[] = {
     {"gaps", gaps, METH_VARARGS,
      "gaps(q, sphere_rows, local, body_rows, triangle_start, normals, plane_offsets, outward, edge_offsets, "
      "st_flat, st_radius, ss_a, ss_b, ss_row, ss_touch, scratch, out): every pair's gap bound into out, m"},
+    {"switching", switching, METH_VARARGS,
+     "switching(gaps, margins, closing or None, lead_s, initial or None, active, wanted) -> (largest closing "
+     "speed, nearest gap not wanted, wanted differs from active); wanted is written"},
     {NULL, NULL, 0, NULL}};
 
 static struct PyModuleDef MODULE = {PyModuleDef_HEAD_INIT, "_gapkernel",

@@ -622,18 +622,15 @@ class PairContacts:
         if self._gaps is not None and t > self._gaps_time:
             self._closing = (self._gaps - gaps) / (t - self._gaps_time)
         self._gaps, self._gaps_time = gaps, t
-        wanted = gaps < self._margins
-        fastest = self.closing_speed_m_s
-        if self._closing is not None:
-            # a pair closing faster than the margin allows for (a struck foot whipping past the other at twice
-            # the vehicle's speed) is switched on FAST_PAIR_LEAD_PERIODS ahead at the speed it closed at
-            wanted |= gaps < FAST_PAIR_LEAD_PERIODS * self.period_s * self._closing
-            fastest = max(fastest, float(self._closing.max(initial=0.0)))
-        if force:
-            wanted |= self._initial
-        quiet = float(np.min(gaps, where=~wanted, initial=np.inf)) / fastest
+        # a pair closing faster than the margin allows for (a struck foot whipping past the other at twice the
+        # vehicle's speed) is switched on FAST_PAIR_LEAD_PERIODS ahead at the speed it closed at
+        wanted, largest, nearest, differs = switching(gaps, self._margins, self._closing,
+                                                      FAST_PAIR_LEAD_PERIODS * self.period_s,
+                                                      self._initial if force else None, self._active)
+        fastest = self.closing_speed_m_s if self._closing is None else max(self.closing_speed_m_s, largest)
+        quiet = nearest / fastest
         self._next_update = t + min(max(0.5 * quiet, self.period_s), 10 * self.period_s)
-        if force or not np.array_equal(wanted, self._active):
+        if force or differs:
             self._switched_on_pair_s += self.active_count * (t - self._active_since)
             self._active_since = t
             self._switch(wanted, gaps, force)
@@ -760,6 +757,34 @@ class PairContacts:
                 return np.zeros(3)
         output, force = self._mbs.GetObjectOutput, self._force
         return np.sum([output(int(index), force) for index in self._slot_object[self._pair_slot[pairs]]], axis=0)
+
+
+def switching(gaps: NDArray[np.float64], margins: NDArray[np.float64], closing: NDArray[np.float64] | None,
+              lead_s: float, initial: NDArray[np.bool_] | None, active: NDArray[np.bool_]
+              ) -> tuple[NDArray[np.bool_], float, float, bool]:
+    """Which pairs a switching wants on: inside their margin, or closing so fast (``closing``, m/s) that they would
+    cross it within ``lead_s``, or (``initial``) starting in contact. Returns (wanted, the largest closing speed
+    and at least 0, the nearest gap of a pair not wanted or inf, whether wanted differs from ``active``); compiled
+    where the extension is built (the same to the last bit: tested), else :func:`switching_numpy`."""
+    if _gapkernel is None:
+        return switching_numpy(gaps, margins, closing, lead_s, initial, active)
+    wanted = np.empty(len(gaps), dtype=bool)
+    largest, nearest, differs = _gapkernel.switching(gaps, margins, closing, lead_s, initial, active, wanted)
+    return wanted, largest, nearest, differs
+
+
+def switching_numpy(gaps: NDArray[np.float64], margins: NDArray[np.float64], closing: NDArray[np.float64] | None,
+                    lead_s: float, initial: NDArray[np.bool_] | None, active: NDArray[np.bool_]
+                    ) -> tuple[NDArray[np.bool_], float, float, bool]:
+    """:func:`switching` in numpy."""
+    wanted = gaps < margins
+    largest = 0.0
+    if closing is not None:
+        wanted |= gaps < lead_s * closing
+        largest = float(closing.max(initial=0.0))
+    if initial is not None:
+        wanted |= initial
+    return wanted, largest, float(np.min(gaps, where=~wanted, initial=np.inf)), not np.array_equal(wanted, active)
 
 
 def _triangle_frames(triangles: NDArray[np.float64]) -> tuple[NDArray[np.float64], ...]:
