@@ -270,3 +270,32 @@ def test_joints_without_stop_damping_come_back_unchanged_however_damped():
         for limit in joint.limits)) for name, joint in subject.joints.items()}
     stable = stable_stop_damping(subject.segments, joints)
     assert all(stable[name] is joints[name] for name in joints)
+
+
+def test_the_three_branch_law_is_the_full_step_law_to_the_last_bit(subject):
+    """``axis_resistance`` evaluates only the switch of the side it is on; the module docstring's law with both
+    STEP switches (written out here) gives the same numbers to the last bit for every axis of the model, from deep
+    past either stop through both transitions (and one ulp either side of each edge) to inside the range, with
+    numpy arrays and with plain floats (the compiled functions are checked against the Python ones elsewhere)."""
+    from hbexu.connectors.step import PYTHON_OPS, adams_step
+
+    def full_law(theta, omega, limit):
+        upper, lower, delta = limit.upper_rad, limit.lower_rad, limit.transition_rad
+        s_upper = adams_step(theta, upper, 0.0, upper + delta, 1.0)
+        s_lower = adams_step(theta, lower - delta, 1.0, lower, 0.0)
+        damping = limit.joint_damping_Nms_per_rad + limit.stop_damping_Nms_per_rad * (s_upper + s_lower)
+        k = limit.stiffness_Nm_per_rad
+        return k * (theta - upper) * s_upper + k * (theta - lower) * s_lower + damping * omega
+
+    rng = np.random.default_rng(11)
+    for joint in subject.joints.values():
+        for limit in joint.limits:
+            edges = [limit.lower_rad - limit.transition_rad, limit.lower_rad, limit.upper_rad,
+                     limit.upper_rad + limit.transition_rad]
+            theta = np.concatenate([rng.uniform(limit.lower_rad - 0.5, limit.upper_rad + 0.5, 400), edges,
+                                    np.nextafter(edges, np.inf), np.nextafter(edges, -np.inf)])
+            omega = rng.normal(0.0, 20.0, len(theta))
+            np.testing.assert_array_equal(axis_resistance(theta, omega, limit), full_law(theta, omega, limit))
+            for t, w in zip(theta[::7], omega[::7]):
+                assert axis_resistance(float(t), float(w), limit, PYTHON_OPS) == full_law(theta=np.float64(t),
+                                                                                         omega=w, limit=limit)

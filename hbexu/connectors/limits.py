@@ -25,26 +25,36 @@ from typing import Any, Callable, Sequence
 
 import numpy as np
 
-from hbexu.connectors.step import NUMPY_OPS, PYTHON_OPS, Ops, adams_step, symbolic_ops
+from hbexu.connectors.step import NUMPY_OPS, PYTHON_OPS, Ops, smooth_ramp, symbolic_ops
 from hbexu.joints.specs import AxisLimit, JointSpec, RevoluteJointSpec, SphericalJointSpec
 
 LIMIT_MODES = ("symbolic", "python", "off")
 
 
 def axis_resistance(theta: Any, omega: Any, limit: AxisLimit, ops: Ops = NUMPY_OPS) -> Any:
-    """Restoring torque ``-T`` of one axis (N m) at angle ``theta`` (rad) and rate ``omega`` (rad/s)."""
+    """Restoring torque ``-T`` of one axis (N m) at angle ``theta`` (rad) and rate ``omega`` (rad/s).
+
+    The law of the module docstring, evaluated in three branches: inside the range both switches are exactly 0
+    and the law is the joint damping alone; past the upper limit the lower switch is exactly 0 (and past the
+    lower one the upper), so each branch computes only its own switch, the same numbers to the last bit as the
+    full law (tested). A compiled function evaluates only the branch chosen, and a symbolic expression
+    re-evaluates a switch wherever it appears: the full law held each switch twice, 160 nodes against 70."""
     upper, lower, delta = limit.upper_rad, limit.lower_rad, limit.transition_rad
+    k, c_joint, c_stop = limit.stiffness_Nm_per_rad, limit.joint_damping_Nms_per_rad, limit.stop_damping_Nms_per_rad
+    start = lower - delta
 
-    def stopped() -> Any:
-        s_upper = adams_step(theta, upper, 0.0, upper + delta, 1.0, ops)
-        s_lower = adams_step(theta, lower - delta, 1.0, lower, 0.0, ops)
-        k = limit.stiffness_Nm_per_rad
-        damping = limit.joint_damping_Nms_per_rad + limit.stop_damping_Nms_per_rad * (s_upper + s_lower)
-        return k * (theta - upper) * s_upper + k * (theta - lower) * s_lower + damping * omega
+    def past_upper() -> Any:
+        # STEP(theta, upper, 0, upper + delta, 1): the ramp's argument is > 0 here, so only its cap is needed
+        s = smooth_ramp(ops.minimum((theta - upper) / ((upper + delta) - upper), 1.0))
+        return k * (theta - upper) * s + (c_joint + c_stop * s) * omega
 
-    # inside the range both switches are exactly 0 and the law is the joint damping alone, to the last bit: the
-    # choice spares most evaluations the four STEP expressions (compiled functions evaluate only one branch)
-    return ops.choose((theta > upper) + (theta < lower), stopped, lambda: limit.joint_damping_Nms_per_rad * omega)
+    def past_lower() -> Any:
+        # STEP(theta, lower - delta, 1, lower, 0): the ramp's argument is <= 1 here, so only its floor is needed
+        s = 1.0 - smooth_ramp(ops.maximum((theta - start) / (lower - start), 0.0))
+        return k * (theta - lower) * s + (c_joint + c_stop * s) * omega
+
+    return ops.choose(theta > upper, past_upper,
+                      lambda: ops.choose(theta < lower, past_lower, lambda: c_joint * omega))
 
 
 def limit_torque(theta_rad: Any, omega_rad_s: Any, limit: AxisLimit) -> Any:

@@ -39,3 +39,9 @@ def adams_step(x: Any, x0: float, h0: float, x1: float, h1: float, ops: Ops = NU
         raise ValueError(f"STEP needs x1 > x0, got x0={x0}, x1={x1}")
     d = ops.minimum(ops.maximum((x - x0) / (x1 - x0), 0.0), 1.0)
     return h0 + (h1 - h0) * d * d * (3.0 - 2.0 * d)
+
+
+def smooth_ramp(d: Any) -> Any:
+    """STEP's cubic from 0 to 1 over ``d`` in [0, 1], ``d^2 (3 - 2 d)``: :func:`adams_step` from 0 to 1 (or, as
+    ``1 - smooth_ramp(d)``, from 1 to 0) to the last bit (times 1 and plus 0 change no number)."""
+    return d * d * (3.0 - 2.0 * d)
