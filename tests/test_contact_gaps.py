@@ -162,3 +162,25 @@ def test_the_compiled_switching_names_the_array_it_cannot_take():
         kernel.switching(gaps, gaps, None, 1e-3, None, gaps, np.empty(4, dtype=bool))
     with pytest.raises(TypeError, match="wanted must be a C-contiguous writable array"):
         kernel.switching(gaps, gaps, gaps, 1e-3, flags, flags, flags[::-1])
+
+
+@compiled
+def test_the_compiled_strike_check_finds_the_numpy_frequency(van_pairs):
+    """The highest design frequency of the pairs that strike (switched on, closing faster than a speed, touching
+    within a time at it), compiled and in numpy, over random switching states of the pedestrian-van pairs."""
+    mbs, pairs, _ = van_pairs
+    rng = np.random.default_rng(5)
+    saved = pairs._active.copy(), pairs._closing, pairs._gaps
+    try:
+        for case in range(100):
+            pairs._active = rng.random(pairs.count) < 0.05
+            pairs._closing = rng.normal(0.0, 3.0, pairs.count)
+            pairs._gaps = rng.normal(0.005, 0.01, pairs.count)
+            for speed, within in ((0.5, 2e-3), (0.5, np.inf), (10.0, 1e-3)):
+                assert pairs.striking_frequency_rad_s(speed, within) == \
+                    pairs.striking_frequency_numpy_rad_s(speed, within)
+        assert pairs.striking_frequency_rad_s(0.5, 2e-3) > 0  # the cases above do strike
+    finally:
+        pairs._active, pairs._closing, pairs._gaps = saved
+    with pytest.raises(ValueError, match="closing has 3 items, active 4"):
+        gap_kernel().striking(np.zeros(4, dtype=bool), np.zeros(3), np.zeros(4), np.zeros(4), 0.5, 1e-3)

@@ -1,5 +1,5 @@
-/* Every contact pair's gap bound and the switching decision in one call each: the compiled path of
- * hbexu.contact.pairs.PairContacts.gaps_m and .update.
+/* Every contact pair's gap bound, the switching decision and the strike check in one call each: the compiled path
+ * of hbexu.contact.pairs.PairContacts.gaps_m, .update and .striking_frequency_rad_s.
  *
  * Between two step chunks the pair switching needs the gap of each of a few thousand sphere-triangle and
  * sphere-sphere pairs. In numpy that is some thirty small array operations (about 90 us a chunk, a tenth of
@@ -247,6 +247,41 @@ done:
     return result;
 }
 
+/* The highest design frequency of the switched-on pairs that closed faster than speed and touch within `within`
+ * seconds at that speed (PairContacts.striking_frequency_rad_s; 0 when none). */
+static PyObject *striking(PyObject *self, PyObject *args) {
+    (void)self;
+    PyObject *objects[4];
+    double speed, within;
+    if (!PyArg_ParseTuple(args, "OOOOdd:striking", &objects[0], &objects[1], &objects[2], &objects[3], &speed,
+                          &within))
+        return NULL;
+    enum { ACTIVE, CLOSING, GAPS, FREQUENCY, N };
+    static const char *names[N] = {"active", "closing", "gaps", "frequency"};
+    static const int kinds[N] = {BOOL, FLOAT64, FLOAT64, FLOAT64};
+    Buffer b[N];
+    memset(b, 0, sizeof b);
+    PyObject *result = NULL;
+    for (int i = 0; i < N; i++)
+        if (get_buffer(objects[i], &b[i], kinds[i], 0, "striking", names[i]) < 0) goto done;
+    Py_ssize_t n = count(&b[ACTIVE]);
+    for (int i = 1; i < N; i++)
+        if (count(&b[i]) != n) {
+            PyErr_Format(PyExc_ValueError, "striking: %s has %zd items, active %zd", names[i], count(&b[i]), n);
+            goto done;
+        }
+    const char *active = b[ACTIVE].view.buf;
+    const double *closing = b[CLOSING].view.buf, *gaps = b[GAPS].view.buf, *frequency = b[FREQUENCY].view.buf;
+    double highest = 0.0;
+    for (Py_ssize_t i = 0; i < n; i++)
+        if (active[i] && closing[i] > speed && gaps[i] < closing[i] * within && frequency[i] > highest)
+            highest = frequency[i];
+    result = PyFloat_FromDouble(highest);
+done:
+    release(b, N);
+    return result;
+}
+
 static PyMethodDef METHODS[] = {
     {"gaps", gaps, METH_VARARGS,
      "gaps(q, sphere_rows, local, body_rows, triangle_start, normals, plane_offsets, outward, edge_offsets, "
@@ -254,6 +289,8 @@ static PyMethodDef METHODS[] = {
     {"switching", switching, METH_VARARGS,
      "switching(gaps, margins, closing or None, lead_s, initial or None, active, wanted) -> (largest closing "
      "speed, nearest gap not wanted, wanted differs from active); wanted is written"},
+    {"striking", striking, METH_VARARGS,
+     "striking(active, closing, gaps, frequency, speed, within) -> the highest frequency of the striking pairs"},
     {NULL, NULL, 0, NULL}};
 
 static struct PyModuleDef MODULE = {PyModuleDef_HEAD_INIT, "_gapkernel",

@@ -739,6 +739,13 @@ class PairContacts:
         ``within_s`` or already do: a strike in progress (0 when none)."""
         if self._closing is None:
             return 0.0
+        if _gapkernel is not None:  # the same to the last bit (tested)
+            return _gapkernel.striking(self._active, self._closing, self._gaps, self._design_frequency, speed_m_s,
+                                       within_s)
+        return self.striking_frequency_numpy_rad_s(speed_m_s, within_s)
+
+    def striking_frequency_numpy_rad_s(self, speed_m_s: float, within_s: float = np.inf) -> float:
+        """:meth:`striking_frequency_rad_s` in numpy (after a first switching)."""
         striking = self._active & (self._closing > speed_m_s) & (self._gaps < self._closing * within_s)
         return float(self._design_frequency[striking].max(initial=0.0))
 
@@ -756,7 +763,11 @@ class PairContacts:
             if not len(pairs):
                 return np.zeros(3)
         output, force = self._mbs.GetObjectOutput, self._force
-        return np.sum([output(int(index), force) for index in self._slot_object[self._pair_slot[pairs]]], axis=0)
+        objects = self._slot_object[self._pair_slot[pairs]].tolist()
+        total = np.array(output(objects[0], force), dtype=float)
+        for index in objects[1:]:  # in order, as numpy sums a stack of rows (the same to the last bit)
+            total = total + output(index, force)
+        return total
 
 
 def switching(gaps: NDArray[np.float64], margins: NDArray[np.float64], closing: NDArray[np.float64] | None,
