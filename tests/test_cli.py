@@ -94,7 +94,7 @@ def test_impact_benchmark_prints_each_solver_path_and_where_the_solve_goes(capsy
     assert "velocity_verlet (default): solve" in out and "rk44 (--solver rk44): solve" in out
     assert out.count("steps/s equivalent") == 4 and out.count("x real time") == 2
     for part in ("forces", "contact states", "sensors", "integration", "mass matrix", "Python between the step chunks",
-                 "pair objects for", "switched on on average"):
+                 "with the compiled gaps", "pair objects for", "switched on on average"):
         assert out.count(part) == 2, part
 
 

@@ -63,6 +63,7 @@ def _impact_arguments(parser: argparse.ArgumentParser) -> None:
 def impact_lines(solver: str, default: bool, result: dict[str, Any]) -> list[str]:
     """What ``bench impact`` prints for one solver path (:func:`hbexu.bench.impact.impact_benchmark`)."""
     from hbexu.bench.impact import SOLVE_PARTS
+    from hbexu.contact.pairs import GAP_KERNEL
 
     m, best = result["median"], result["best"]
     parts = ", ".join(f"{label} {m['exudyn_timers_s'][name]:.3f} s" for name, label in SOLVE_PARTS.items())
@@ -70,8 +71,8 @@ def impact_lines(solver: str, default: bool, result: dict[str, Any]) -> list[str
             f"{_count(m['steps_per_second'])} steps/s equivalent, {m['real_time_factor']:.2f} x real time "
             f"({_count(m['steps_taken'])} steps taken with the strike refinement, {_count(m['steps_taken_per_second'])} "
             f"steps/s); build {m['build_s']:.3f} s, post-processing {m['postprocess_s']:.3f} s",
-            f"    where the solve goes: {parts}, Python between the step chunks (pair switching, energies, "
-            f"guards) {m['between_s']:.3f} s, the rest {m['other_s']:.3f} s; {_count(m['pair_objects'])} Exudyn pair "
+            f"    where the solve goes: {parts}, Python between the step chunks (pair switching with the "
+            f"{GAP_KERNEL} gaps, energies, guards) {m['between_s']:.3f} s, the rest {m['other_s']:.3f} s; {_count(m['pair_objects'])} Exudyn pair "
             f"objects for {_count(m['pairs'])} pairs, {m['pairs_switched_on_mean']:.1f} switched on on average (each "
             "costs at every step, touching or not)",
             f"    best run: solve {best['solve_s']:.3f} s ({_count(best['steps_per_second'])} steps/s equivalent)"]
