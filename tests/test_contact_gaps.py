@@ -184,3 +184,20 @@ def test_the_compiled_strike_check_finds_the_numpy_frequency(van_pairs):
         pairs._active, pairs._closing, pairs._gaps = saved
     with pytest.raises(ValueError, match="closing has 3 items, active 4"):
         gap_kernel().striking(np.zeros(4, dtype=bool), np.zeros(3), np.zeros(4), np.zeros(4), 0.5, 1e-3)
+
+
+@compiled
+def test_an_impact_runs_the_same_to_the_last_bit_with_either_gap_path(monkeypatch):
+    """The validation impact through the van's strike and the head's (0.12 s) with the compiled gaps and with the
+    numpy path: the same switchings, so every channel is the same to the last bit."""
+    from hbexu.scenarios.impact import simulate_pedestrian_van
+    from hbexu.scenarios.pedestrian_van import ImpactConfig
+
+    config = ImpactConfig().replace(solver={"end_time_s": 0.12})
+    compiled_run = simulate_pedestrian_van(config)
+    monkeypatch.setattr(pairs_module, "_gapkernel", None)
+    numpy_run = simulate_pedestrian_van(config)
+    assert compiled_run.channels.keys() == numpy_run.channels.keys()
+    for name, channel in compiled_run.channels.items():
+        np.testing.assert_array_equal(channel.values, numpy_run.channels[name].values, err_msg=name)
+    assert compiled_run.metrics["head_acceleration_peak_cfc1000_g"] > 100  # the head has struck the van
