@@ -26,6 +26,11 @@ def scipy_version() -> str:
     return scipy.__version__
 
 
+#: the paths by which the pair gaps (and their switching) can be worked out: ``"compiled"``
+#: (``hbexu/contact/_gapkernel.c``, one call) and ``"numpy"`` (:func:`hbexu.contact.pairs.set_gap_path`)
+GAP_PATHS = ("compiled", "numpy")
+
+
 def gap_kernel() -> ModuleType | None:
     """The pair gaps' compiled extension (``hbexu/contact/_gapkernel.c``), or None where it was not built (the
     extension is optional: without a C compiler the package installs and computes the gaps in numpy)."""

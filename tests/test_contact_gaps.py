@@ -115,10 +115,35 @@ def test_the_kernel_names_the_array_it_cannot_take(van_pairs):
         kernel.gaps(q)
 
 
-def test_the_result_files_name_the_gap_path():
+def test_the_result_files_name_the_gap_path(monkeypatch):
     from hbexu.results import library_versions
 
-    assert library_versions()["gap_kernel"] == pairs_module.GAP_KERNEL
+    assert library_versions()["gap_kernel"] == pairs_module.GAP_KERNEL == pairs_module.gap_path()
+    monkeypatch.setattr(pairs_module, "_gapkernel", pairs_module._gapkernel)  # restored after the test
+    pairs_module.set_gap_path("numpy")
+    assert pairs_module.gap_path() == library_versions()["gap_kernel"] == "numpy"
+    with pytest.raises(pairs_module.HbexuInputError, match=r"gap path must be one of \['compiled', 'numpy'\], got 'fast'"):
+        pairs_module.set_gap_path("fast")
+    monkeypatch.setattr(pairs_module, "GAP_KERNEL", "numpy")  # an installation without a compiler
+    with pytest.raises(pairs_module.HbexuInputError, match="needs hbexu/contact/_gapkernel.c built"):
+        pairs_module.set_gap_path("compiled")
+
+
+@compiled
+def test_bench_impact_times_the_numpy_gaps_on_request(monkeypatch, tmp_path, capsys):
+    import json
+
+    from hbexu.cli import main
+
+    monkeypatch.setattr(pairs_module, "_gapkernel", pairs_module._gapkernel)  # restored after the test
+    record = tmp_path / "bench.json"
+    assert main(["bench", "impact", "--end-time", "0.02", "--repeats", "1", "--solver", "velocity_verlet",
+                 "--gaps", "numpy", "--json", str(record)]) == 0
+    assert "pair switching with the numpy gaps" in capsys.readouterr().out
+    written = json.loads(record.read_text())
+    assert written["options"]["gaps"] == "numpy" and written["versions"]["gap_kernel"] == "numpy"
+    pairs_module.set_gap_path("compiled")
+    assert pairs_module.gap_path() == "compiled"
 
 
 def test_the_set_up_builds_the_gap_kernel():

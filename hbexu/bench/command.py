@@ -58,12 +58,27 @@ def _impact_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--solver", nargs="+", choices=SOLVERS, default=list(IMPACT_SOLVERS),
                         help=f"the solver paths to time ({' '.join(IMPACT_SOLVERS)}; generalized_alpha, the "
                              "implicit solver on rigid joints, takes about 3 s a run)")
+    _gaps_argument(parser)
+
+
+def _gaps_argument(parser: argparse.ArgumentParser) -> None:
+    from hbexu.versions import GAP_PATHS
+
+    parser.add_argument("--gaps", choices=GAP_PATHS, help="how the pair gaps and their switching are worked out: "
+                        "compiled (the default where built) or numpy (the fallback, for a comparison)")
+
+
+def _set_gaps(args: argparse.Namespace) -> None:
+    if args.gaps:
+        from hbexu.contact.pairs import set_gap_path
+
+        set_gap_path(args.gaps)
 
 
 def impact_lines(solver: str, default: bool, result: dict[str, Any]) -> list[str]:
     """What ``bench impact`` prints for one solver path (:func:`hbexu.bench.impact.impact_benchmark`)."""
     from hbexu.bench.impact import SOLVE_PARTS
-    from hbexu.contact.pairs import GAP_KERNEL
+    from hbexu.contact.pairs import gap_path
 
     m, best = result["median"], result["best"]
     parts = ", ".join(f"{label} {m['exudyn_timers_s'][name]:.3f} s" for name, label in SOLVE_PARTS.items())
@@ -72,7 +87,7 @@ def impact_lines(solver: str, default: bool, result: dict[str, Any]) -> list[str
             f"({_count(m['steps_taken'])} steps taken with the strike refinement, {_count(m['steps_taken_per_second'])} "
             f"steps/s); build {m['build_s']:.3f} s, post-processing {m['postprocess_s']:.3f} s",
             f"    where the solve goes: {parts}, Python between the step chunks (pair switching with the "
-            f"{GAP_KERNEL} gaps, energies, guards) {m['between_s']:.3f} s, the rest {m['other_s']:.3f} s; {_count(m['pair_objects'])} Exudyn pair "
+            f"{gap_path()} gaps, energies, guards) {m['between_s']:.3f} s, the rest {m['other_s']:.3f} s; {_count(m['pair_objects'])} Exudyn pair "
             f"objects for {_count(m['pairs'])} pairs, {m['pairs_switched_on_mean']:.1f} switched on on average (each "
             "costs at every step, touching or not)",
             f"    best run: solve {best['solve_s']:.3f} s ({_count(best['steps_per_second'])} steps/s equivalent)"]
@@ -82,6 +97,7 @@ def _impact(args: argparse.Namespace) -> int:
     from hbexu.bench.impact import impact_benchmark
     from hbexu.scenarios.pedestrian_van import ImpactConfig
 
+    _set_gaps(args)
     config = ImpactConfig().replace(solver={"end_time_s": args.end_time, "time_step_s": args.time_step})
     _print(f"pedestrian-van validation case: {config.solver.end_time_s} s at h = {config.solver.time_step_s} s "
            f"({config.solver.steps} steps); median of {args.repeats} run{'s' if args.repeats > 1 else ''} after a "
@@ -99,12 +115,14 @@ def _event_arguments(parser: argparse.ArgumentParser) -> None:
                         "(flat_front_van)")
     parser.add_argument("--speed-kmh", type=finite_float, default=28.0, help="vehicle speed, km/h (28)")
     parser.add_argument("--repeats", type=positive_int, default=1, help="timed runs after a warm-up run (1)")
+    _gaps_argument(parser)
 
 
 def _event(args: argparse.Namespace) -> int:
     from hbexu.bench.impact import impact_benchmark
     from hbexu.scenarios.pedestrian_van import scenario_config
 
+    _set_gaps(args)
     config = scenario_config("pedestrian-vehicle", {
         "vehicle": {"name": args.vehicle, "speed_kmh": args.speed_kmh}, "event": {"to_rest": True}})
     result = args.results[config.solver.solver] = impact_benchmark(config, args.repeats)

@@ -37,13 +37,30 @@ from hbexu.assembly.state import NodeStates
 from hbexu.contact.laws import ContactLaw, Layer
 from hbexu.errors import HbexuInputError
 from hbexu.stability import DAMPING_STEP_PRODUCT, REFERENCE_STEP_S
-from hbexu.versions import gap_kernel
+from hbexu.versions import GAP_PATHS, gap_kernel
 
 _gapkernel = gap_kernel()
-#: how :meth:`PairContacts.gaps_m` works the gaps out: ``"compiled"`` (``hbexu/contact/_gapkernel.c``, one call)
-#: or ``"numpy"`` (the extension not built); the two agree to a few units in the last place (tested), which can
-#: move a chaotic run to rest at rounding, so result files name the one that computed them
+# GAP_PATHS: the compiled path and numpy agree to a few units in the last place (tested), which can move a chaotic
+# run to rest at rounding, so result files name the one that computed them
+#: the path installed: ``"numpy"`` where the extension was not built (no C compiler)
 GAP_KERNEL = "numpy" if _gapkernel is None else "compiled"
+
+
+def gap_path() -> str:
+    """The path the gaps are worked out by in this process now (:data:`GAP_KERNEL` unless :func:`set_gap_path`)."""
+    return "numpy" if _gapkernel is None else "compiled"
+
+
+def set_gap_path(path: str) -> None:
+    """Work the gaps out by ``path`` (one of :data:`GAP_PATHS`) from now on in this process: the numpy path for
+    a comparison (``hbexu bench impact --gaps numpy``); ``"compiled"`` needs the extension built."""
+    global _gapkernel
+    if path not in GAP_PATHS:
+        raise HbexuInputError(f"gap path must be one of {list(GAP_PATHS)}, got {path!r}")
+    if path == "compiled" and GAP_KERNEL != "compiled":
+        raise HbexuInputError("gap path 'compiled' needs hbexu/contact/_gapkernel.c built (a C compiler at install "
+                              "time: bash scripts/setup.sh installs gcc); this installation has only 'numpy'")
+    _gapkernel = gap_kernel() if path == "compiled" else None
 
 #: The restitution model's damping coefficient is |f(e)| F / v_impact (F the elastic force, f(e) the model's
 #: factor, v_impact the speed the pair was struck at, Exudyn's impact model 2). Exudyn damps impacts slower
