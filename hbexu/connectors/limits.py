@@ -38,7 +38,8 @@ def axis_resistance(theta: Any, omega: Any, limit: AxisLimit, ops: Ops = NUMPY_O
     and the law is the joint damping alone; past the upper limit the lower switch is exactly 0 (and past the
     lower one the upper), so each branch computes only its own switch, the same numbers to the last bit as the
     full law (tested). A compiled function evaluates only the branch chosen, and a symbolic expression
-    re-evaluates a switch wherever it appears: the full law held each switch twice, 160 nodes against 70."""
+    re-evaluates a switch wherever it appears: the full law held each switch twice (past a stop about 160
+    expression nodes against 70)."""
     upper, lower, delta = limit.upper_rad, limit.lower_rad, limit.transition_rad
     k, c_joint, c_stop = limit.stiffness_Nm_per_rad, limit.joint_damping_Nms_per_rad, limit.stop_damping_Nms_per_rad
     start = lower - delta

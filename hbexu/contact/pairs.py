@@ -40,9 +40,9 @@ from hbexu.stability import DAMPING_STEP_PRODUCT, REFERENCE_STEP_S
 from hbexu.versions import GAP_PATHS, gap_kernel
 
 _gapkernel = gap_kernel()
-# GAP_PATHS: the compiled path and numpy agree to a few units in the last place (tested), which can move a chaotic
-# run to rest at rounding, so result files name the one that computed them
-#: the path installed: ``"numpy"`` where the extension was not built (no C compiler)
+#: the gap path installed: ``"numpy"`` where the extension was not built (no C compiler). The two paths
+#: (:data:`hbexu.versions.GAP_PATHS`) agree to a few units in the last place (tested), which can move a chaotic run
+#: to rest at rounding, so result files name the one that computed them
 GAP_KERNEL = "numpy" if _gapkernel is None else "compiled"
 
 
