@@ -80,39 +80,56 @@ def test_without_the_extension_the_numpy_path_gives_the_gaps(van_pairs, monkeypa
 @compiled
 def test_the_kernel_names_the_array_it_cannot_take(van_pairs):
     mbs, pairs, _ = van_pairs
-    pairs.gaps_m()
-    tables = list(pairs._kernel)
+    gaps = pairs.gaps_m()
+    arrays = list(pairs._kernel_arrays())
+    nodes = len(pairs.states.nodes)
     q = pairs.states.total_coordinates
     kernel = gap_kernel()
 
-    def call(*changed):
-        arguments = [q, *tables, np.empty(pairs.count)]
+    def make(*changed):
+        arguments = list(arrays)
         for index, value in changed:
             arguments[index] = value
-        kernel.gaps(*arguments)
+        return kernel.tables(nodes, *arguments)
+
+    def call(tables=None, state=q, out=None):
+        kernel.gaps(make() if tables is None else tables, state, np.empty(pairs.count) if out is None else out)
 
     with pytest.raises(TypeError, match="q must be a float64 array"):
-        call((0, q.astype(np.float32)))
+        call(state=q.astype(np.float32))
     with pytest.raises(TypeError, match="local must be a C-contiguous array"):
-        call((2, np.asfortranarray(np.tile(tables[1], (1, 2)))[:, :3]))
+        make((1, np.asfortranarray(np.tile(arrays[1], (1, 2)))[:, :3]))
     with pytest.raises(TypeError, match="sphere_rows must be a int64 array"):
-        call((1, tables[0].astype(float)))
+        make((0, arrays[0].astype(float)))
     with pytest.raises(TypeError, match="out must be a C-contiguous writable array"):
         out = np.empty(pairs.count)
         out.flags.writeable = False
-        call((16, out))
+        call(out=out)
     with pytest.raises(ValueError, match="sizes do not match"):
-        call((16, np.empty(pairs.count - 1)))
+        call(out=np.empty(pairs.count - 1))
+    with pytest.raises(ValueError, match="sizes do not match"):
+        call(state=q[:-1])
+    with pytest.raises(ValueError, match="sizes do not match"):
+        make((9, arrays[9][:-1]))
     with pytest.raises(IndexError, match=r"st_flat\[0\] is out of the table"):
-        bad = tables[8].copy()
+        bad = arrays[8].copy()
         bad[0] = 10**9
-        call((9, bad))
+        make((8, bad))
     with pytest.raises(IndexError, match="sphere_rows"):
-        bad = tables[0].copy()
+        bad = arrays[0].copy()
         bad[-1] = -1
-        call((1, bad))
-    with pytest.raises(TypeError, match="takes 17 arrays"):
-        kernel.gaps(q)
+        make((0, bad))
+    with pytest.raises(TypeError, match="takes the node count and 14 arrays"):
+        kernel.tables(nodes, q)
+    with pytest.raises(TypeError, match="Tables"):
+        kernel.gaps(arrays, q, np.empty(pairs.count))
+    # the tables are copies: an array changed afterwards changes nothing (and cannot send an index astray)
+    places = arrays[8].copy()
+    tables = make((8, places))
+    places[:] = 10**9
+    out = np.empty(pairs.count)
+    kernel.gaps(tables, q, out)
+    np.testing.assert_array_equal(out, gaps)
 
 
 def test_the_result_files_name_the_gap_path(monkeypatch):

@@ -11,7 +11,8 @@
  *   sphere pair       |c_a - c_b| - touching distance
  *
  * It takes plain C-contiguous float64 / int64 buffers (numpy arrays), so it needs neither numpy's headers
- * nor Python objects inside the loops. The numpy path stays the reference the tests compare this with.
+ * nor Python objects inside the loops; the pairs' tables, which do not change during a run, are checked and
+ * copied once (tables()), so that a call between two chunks (gaps()) checks only the state and the output. The numpy path stays the reference the tests compare this with.
  */
 #define PY_SSIZE_T_CLEAN
 #include <Python.h>
@@ -71,46 +72,70 @@ static void rotation_matrix(const double *v, double *m) {
     m[5] -= x; m[7] += x;
 }
 
+/* The pairs' tables, checked once and copied (a table a caller changes afterwards cannot reach past an array):
+ * per sphere its node row and local centre, per body carrying triangles its node row (-1: fixed) and first
+ * triangle, per triangle its plane and edge normals, per pair its place in the sphere-by-triangle table or its
+ * sphere-pair distance, with its radius or touching distance; and the scratch the computation writes. */
+typedef struct {
+    PyObject_HEAD
+    Py_ssize_t nodes, spheres, bodies, triangles, distances, st, ss;
+    int64_t *sphere_rows, *body_rows, *triangle_start, *st_flat, *ss_a, *ss_b, *ss_row;
+    double *local, *normals, *plane_offsets, *outward, *edge_offsets, *st_radius, *ss_touch, *scratch;
+    void *memory;
+} Tables;
+
+static void tables_dealloc(Tables *self) {
+    PyMem_Free(self->memory);
+    PyObject_Free(self);
+}
+
+static PyTypeObject TablesType = {
+    PyVarObject_HEAD_INIT(NULL, 0)
+    .tp_name = "hbexu.contact._gapkernel.Tables",
+    .tp_basicsize = sizeof(Tables),
+    .tp_dealloc = (destructor)tables_dealloc,
+    .tp_flags = Py_TPFLAGS_DEFAULT,
+    .tp_doc = "The pairs' tables for gaps(), made by tables().",
+};
+
 enum {
-    Q, SPHERE_ROWS, LOCAL, BODY_ROWS, TRIANGLE_START, NORMALS, PLANE_OFFSETS, OUTWARD, EDGE_OFFSETS, ST_FLAT,
-    ST_RADIUS, SS_A, SS_B, SS_ROW, SS_TOUCH, SCRATCH, OUT, ARGUMENTS
+    SPHERE_ROWS, LOCAL, BODY_ROWS, TRIANGLE_START, NORMALS, PLANE_OFFSETS, OUTWARD, EDGE_OFFSETS, ST_FLAT,
+    ST_RADIUS, SS_A, SS_B, SS_ROW, SS_TOUCH, ARGUMENTS
 };
 static const char *NAMES[ARGUMENTS] = {
-    "q", "sphere_rows", "local", "body_rows", "triangle_start", "normals", "plane_offsets", "outward",
-    "edge_offsets", "st_flat", "st_radius", "ss_a", "ss_b", "ss_row", "ss_touch", "scratch", "out"};
-static const int KIND[ARGUMENTS] = {FLOAT64, INT64, FLOAT64, INT64, INT64, FLOAT64, FLOAT64, FLOAT64, FLOAT64,
-                                    INT64, FLOAT64, INT64, INT64, INT64, FLOAT64, FLOAT64, FLOAT64};
+    "sphere_rows", "local", "body_rows", "triangle_start", "normals", "plane_offsets", "outward",
+    "edge_offsets", "st_flat", "st_radius", "ss_a", "ss_b", "ss_row", "ss_touch"};
+static const int KIND[ARGUMENTS] = {INT64, FLOAT64, INT64, INT64, FLOAT64, FLOAT64, FLOAT64, FLOAT64,
+                                    INT64, FLOAT64, INT64, INT64, INT64, FLOAT64};
 
-static PyObject *gaps(PyObject *self, PyObject *args) {
+static PyObject *tables(PyObject *self, PyObject *args) {
     (void)self;
-    if (PyTuple_GET_SIZE(args) != ARGUMENTS) {
-        PyErr_Format(PyExc_TypeError, "gaps takes %d arrays, got %zd", ARGUMENTS, PyTuple_GET_SIZE(args));
+    if (PyTuple_GET_SIZE(args) != ARGUMENTS + 1) {
+        PyErr_Format(PyExc_TypeError, "gaps: tables takes the node count and %d arrays, got %zd arguments",
+                     ARGUMENTS, PyTuple_GET_SIZE(args));
+        return NULL;
+    }
+    Py_ssize_t nodes = PyLong_AsSsize_t(PyTuple_GET_ITEM(args, 0));
+    if (nodes < 0) {
+        if (!PyErr_Occurred()) PyErr_Format(PyExc_ValueError, "gaps: the node count must be >= 0, got %zd", nodes);
         return NULL;
     }
     Buffer b[ARGUMENTS];
     memset(b, 0, sizeof b);
-    PyObject *result = NULL;
+    Tables *result = NULL;
     for (int i = 0; i < ARGUMENTS; i++)
-        if (get_buffer(PyTuple_GET_ITEM(args, i), &b[i], KIND[i], i == SCRATCH || i == OUT, "gaps", NAMES[i]) < 0)
-            goto done;
+        if (get_buffer(PyTuple_GET_ITEM(args, i + 1), &b[i], KIND[i], 0, "gaps", NAMES[i]) < 0) goto done;
 
-    const double *q = b[Q].view.buf, *local = b[LOCAL].view.buf, *normals = b[NORMALS].view.buf;
-    const double *plane_offsets = b[PLANE_OFFSETS].view.buf, *outward = b[OUTWARD].view.buf;
-    const double *edge_offsets = b[EDGE_OFFSETS].view.buf, *st_radius = b[ST_RADIUS].view.buf;
-    const double *ss_touch = b[SS_TOUCH].view.buf;
     const int64_t *sphere_rows = b[SPHERE_ROWS].view.buf, *body_rows = b[BODY_ROWS].view.buf;
     const int64_t *triangle_start = b[TRIANGLE_START].view.buf, *st_flat = b[ST_FLAT].view.buf;
     const int64_t *ss_a = b[SS_A].view.buf, *ss_b = b[SS_B].view.buf, *ss_row = b[SS_ROW].view.buf;
-    double *scratch = b[SCRATCH].view.buf, *out = b[OUT].view.buf;
-    Py_ssize_t nodes = count(&b[Q]) / 6, spheres = count(&b[SPHERE_ROWS]), bodies = count(&b[BODY_ROWS]);
+    Py_ssize_t spheres = count(&b[SPHERE_ROWS]), bodies = count(&b[BODY_ROWS]);
     Py_ssize_t triangles = count(&b[PLANE_OFFSETS]), distances = count(&b[SS_A]);
     Py_ssize_t st = count(&b[ST_FLAT]), ss = count(&b[SS_ROW]);
-    Py_ssize_t needed = 9 * nodes + 3 * spheres + spheres * triangles + distances;
-    if (count(&b[Q]) != 6 * nodes || count(&b[LOCAL]) != 3 * spheres || count(&b[TRIANGLE_START]) != bodies + 1 ||
+    if (count(&b[LOCAL]) != 3 * spheres || count(&b[TRIANGLE_START]) != bodies + 1 ||
         count(&b[NORMALS]) != 3 * triangles || count(&b[OUTWARD]) != 9 * triangles ||
         count(&b[EDGE_OFFSETS]) != 3 * triangles || count(&b[ST_RADIUS]) != st || count(&b[SS_B]) != distances ||
-        count(&b[SS_TOUCH]) != ss || count(&b[SCRATCH]) < needed || count(&b[OUT]) != st + ss ||
-        ((const int64_t *)b[TRIANGLE_START].view.buf)[bodies] != triangles) {
+        count(&b[SS_TOUCH]) != ss || triangle_start[0] != 0 || triangle_start[bodies] != triangles) {
         PyErr_SetString(PyExc_ValueError, "gaps: the arrays' sizes do not match (see PairContacts.gaps_m)");
         goto done;
     }
@@ -141,30 +166,82 @@ static PyObject *gaps(PyObject *self, PyObject *args) {
             goto done;
         }
 
-    double *rotations = scratch, *centres = rotations + 9 * nodes, *table = centres + 3 * spheres;
+    /* one block: the tables in argument order (all 8-byte items), then the scratch (rotations, centres, the
+     * sphere-by-triangle table, the distances) */
+    Py_ssize_t scratch = 9 * nodes + 3 * spheres + spheres * triangles + distances, total = scratch;
+    for (int i = 0; i < ARGUMENTS; i++) total += count(&b[i]);
+    result = PyObject_New(Tables, &TablesType);
+    if (result == NULL) goto done;
+    result->memory = NULL;
+    result->memory = PyMem_Malloc((size_t)(total > 0 ? total : 1) * 8);
+    if (result->memory == NULL) {
+        Py_DECREF(result);
+        result = NULL;
+        PyErr_NoMemory();
+        goto done;
+    }
+    char *at = result->memory;
+    void *copies[ARGUMENTS];
+    for (int i = 0; i < ARGUMENTS; i++) {
+        copies[i] = at;
+        memcpy(at, b[i].view.buf, (size_t)b[i].view.len);
+        at += b[i].view.len;
+    }
+    result->nodes = nodes, result->spheres = spheres, result->bodies = bodies, result->triangles = triangles;
+    result->distances = distances, result->st = st, result->ss = ss;
+    result->sphere_rows = copies[SPHERE_ROWS], result->local = copies[LOCAL], result->body_rows = copies[BODY_ROWS];
+    result->triangle_start = copies[TRIANGLE_START], result->normals = copies[NORMALS];
+    result->plane_offsets = copies[PLANE_OFFSETS], result->outward = copies[OUTWARD];
+    result->edge_offsets = copies[EDGE_OFFSETS], result->st_flat = copies[ST_FLAT];
+    result->st_radius = copies[ST_RADIUS], result->ss_a = copies[SS_A], result->ss_b = copies[SS_B];
+    result->ss_row = copies[SS_ROW], result->ss_touch = copies[SS_TOUCH], result->scratch = (double *)at;
+done:
+    release(b, ARGUMENTS);
+    return (PyObject *)result;
+}
+
+static PyObject *gaps(PyObject *self, PyObject *args) {
+    (void)self;
+    PyObject *tables_object, *q_object, *out_object;
+    if (!PyArg_ParseTuple(args, "O!OO:gaps", &TablesType, &tables_object, &q_object, &out_object)) return NULL;
+    const Tables *t = (const Tables *)tables_object;
+    Buffer b[2];
+    memset(b, 0, sizeof b);
+    PyObject *result = NULL;
+    if (get_buffer(q_object, &b[0], FLOAT64, 0, "gaps", "q") < 0 ||
+        get_buffer(out_object, &b[1], FLOAT64, 1, "gaps", "out") < 0)
+        goto done;
+    if (count(&b[0]) != 6 * t->nodes || count(&b[1]) != t->st + t->ss) {
+        PyErr_SetString(PyExc_ValueError, "gaps: the arrays' sizes do not match (see PairContacts.gaps_m)");
+        goto done;
+    }
+    const double *q = b[0].view.buf;
+    double *out = b[1].view.buf;
+    const Py_ssize_t nodes = t->nodes, spheres = t->spheres, triangles = t->triangles;
+    double *rotations = t->scratch, *centres = rotations + 9 * nodes, *table = centres + 3 * spheres;
     double *distance = table + spheres * triangles;
     for (Py_ssize_t n = 0; n < nodes; n++) rotation_matrix(q + 6 * n + 3, rotations + 9 * n);
     for (Py_ssize_t s = 0; s < spheres; s++) {
-        const double *p = q + 6 * sphere_rows[s], *r = rotations + 9 * sphere_rows[s], *l = local + 3 * s;
+        const double *p = q + 6 * t->sphere_rows[s], *r = rotations + 9 * t->sphere_rows[s], *l = t->local + 3 * s;
         for (int i = 0; i < 3; i++) centres[3 * s + i] = p[i] + (r[3 * i] * l[0] + r[3 * i + 1] * l[1] + r[3 * i + 2] * l[2]);
     }
     /* per body that carries triangles: each sphere against each of its triangles, in the body's frame */
-    for (Py_ssize_t body = 0; body < bodies; body++) {
-        Py_ssize_t first = triangle_start[body], last = triangle_start[body + 1], width = last - first;
+    for (Py_ssize_t body = 0; body < t->bodies; body++) {
+        Py_ssize_t first = t->triangle_start[body], last = t->triangle_start[body + 1], width = last - first;
         double *rows = table + spheres * first;
         for (Py_ssize_t s = 0; s < spheres; s++) {
             double point[3];
             const double *c = centres + 3 * s;
-            if (body_rows[body] < 0) {
+            if (t->body_rows[body] < 0) {
                 memcpy(point, c, sizeof point);
             } else {
-                const double *p = q + 6 * body_rows[body], *r = rotations + 9 * body_rows[body];
+                const double *p = q + 6 * t->body_rows[body], *r = rotations + 9 * t->body_rows[body];
                 double d[3] = {c[0] - p[0], c[1] - p[1], c[2] - p[2]};
                 for (int k = 0; k < 3; k++) point[k] = d[0] * r[k] + d[1] * r[3 + k] + d[2] * r[6 + k];
             }
             for (Py_ssize_t j = first; j < last; j++) {
-                const double *n = normals + 3 * j, *e = outward + 9 * j, *o = edge_offsets + 3 * j;
-                double plane = point[0] * n[0] + point[1] * n[1] + point[2] * n[2] - plane_offsets[j];
+                const double *n = t->normals + 3 * j, *e = t->outward + 9 * j, *o = t->edge_offsets + 3 * j;
+                double plane = point[0] * n[0] + point[1] * n[1] + point[2] * n[2] - t->plane_offsets[j];
                 double outside = 0.0;
                 for (int edge = 0; edge < 3; edge++) {
                     const double *w = e + 3 * edge;
@@ -175,17 +252,17 @@ static PyObject *gaps(PyObject *self, PyObject *args) {
             }
         }
     }
-    for (Py_ssize_t p = 0; p < st; p++) out[p] = table[st_flat[p]] - st_radius[p];
-    for (Py_ssize_t d = 0; d < distances; d++) {
-        const double *a = centres + 3 * ss_a[d], *c = centres + 3 * ss_b[d];
+    for (Py_ssize_t p = 0; p < t->st; p++) out[p] = table[t->st_flat[p]] - t->st_radius[p];
+    for (Py_ssize_t d = 0; d < t->distances; d++) {
+        const double *a = centres + 3 * t->ss_a[d], *c = centres + 3 * t->ss_b[d];
         double x = a[0] - c[0], y = a[1] - c[1], z = a[2] - c[2];
         distance[d] = sqrt(x * x + y * y + z * z);
     }
-    for (Py_ssize_t p = 0; p < ss; p++) out[st + p] = distance[ss_row[p]] - ss_touch[p];
+    for (Py_ssize_t p = 0; p < t->ss; p++) out[t->st + p] = distance[t->ss_row[p]] - t->ss_touch[p];
     result = Py_None;
     Py_INCREF(result);
 done:
-    release(b, ARGUMENTS);
+    release(b, 2);
     return result;
 }
 
@@ -283,9 +360,10 @@ done:
 }
 
 static PyMethodDef METHODS[] = {
-    {"gaps", gaps, METH_VARARGS,
-     "gaps(q, sphere_rows, local, body_rows, triangle_start, normals, plane_offsets, outward, edge_offsets, "
-     "st_flat, st_radius, ss_a, ss_b, ss_row, ss_touch, scratch, out): every pair's gap bound into out, m"},
+    {"tables", tables, METH_VARARGS,
+     "tables(nodes, sphere_rows, local, body_rows, triangle_start, normals, plane_offsets, outward, edge_offsets, "
+     "st_flat, st_radius, ss_a, ss_b, ss_row, ss_touch) -> the pairs' tables for gaps(), checked and copied"},
+    {"gaps", gaps, METH_VARARGS, "gaps(tables, q, out): every pair's gap bound into out, m"},
     {"switching", switching, METH_VARARGS,
      "switching(gaps, margins, closing or None, lead_s, initial or None, active, wanted) -> (largest closing "
      "speed, nearest gap not wanted, wanted differs from active); wanted is written"},
@@ -297,4 +375,7 @@ static struct PyModuleDef MODULE = {PyModuleDef_HEAD_INIT, "_gapkernel",
                                     "The pair gaps' compiled path (see hbexu.contact.pairs).", -1, METHODS,
                                     NULL, NULL, NULL, NULL};
 
-PyMODINIT_FUNC PyInit__gapkernel(void) { return PyModule_Create(&MODULE); }
+PyMODINIT_FUNC PyInit__gapkernel(void) {
+    if (PyType_Ready(&TablesType) < 0) return NULL;
+    return PyModule_Create(&MODULE);
+}

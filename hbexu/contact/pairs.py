@@ -279,7 +279,7 @@ class PairContacts:
         self.object_moves = 0
         self._moved = False
         # the compiled gaps' tables (made on the first measurement, once the node states exist)
-        self._kernel: tuple[NDArray[Any], ...] | None = None
+        self._kernel: Any = None
 
     # building -------------------------------------------------------------------------------------------
     def _sphere_id(self, sphere: Sphere) -> int:
@@ -567,21 +567,23 @@ class PairContacts:
         """Every pair's surface gap now, m: a lower bound for sphere-triangle pairs (the distance to the
         triangle's plane combined with that outside its farthest edge), exact for sphere pairs.
 
-        In one compiled call where the extension is built and the nodes are rotation-vector nodes (about 20 us
+        In one compiled call where the extension is built and the nodes are rotation-vector nodes (about 9 us
         against 90 us for the pedestrian-van case's 3 787 pairs), else :meth:`gaps_numpy_m`."""
         states = self.states
         states.read()
         if _gapkernel is None or states.total_coordinates.shape[1] != 6:
             return self.gaps_numpy_m()
-        if self._kernel is None:
-            self._kernel = self._kernel_tables()
+        if self._kernel is None:  # checked and copied once: the tables do not change during a run
+            self._kernel = _gapkernel.tables(len(states.nodes), *self._kernel_arrays())
         gaps = np.empty(len(self._pairs))
-        _gapkernel.gaps(states.total_coordinates, *self._kernel, gaps)
+        _gapkernel.gaps(self._kernel, states.total_coordinates, gaps)
         return gaps
 
-    def _kernel_tables(self) -> tuple[NDArray[Any], ...]:
-        """The tables of :meth:`gaps_numpy_m` as the compiled gaps take them (``_gapkernel.c``): per body its
-        state row (-1: fixed) and first triangle, per triangle its plane, its edge normals edge by edge."""
+    def _kernel_arrays(self) -> tuple[NDArray[Any], ...]:
+        """The tables of :meth:`gaps_numpy_m` as the compiled gaps take them (``_gapkernel.tables``): per sphere
+        its node row and local centre, per body its state row (-1: fixed) and first triangle, per triangle its
+        plane, its edge normals edge by edge, per pair its place in the tables and its radius or touching
+        distance."""
         states = self.states
         rows, counts = [], []
         normals, plane_offsets, outward, edge_offsets = [np.zeros((0, 3))], [np.zeros(0)], [np.zeros((0, 3, 3))], \
@@ -594,12 +596,10 @@ class PairContacts:
             plane_offsets.append(planes)
             outward.append(edges.T.reshape(3, n, 3).transpose(1, 0, 2))  # columns edge by edge -> (triangle, edge)
             edge_offsets.append(edge_planes.reshape(3, n).T)
-        scratch = np.empty(9 * len(states.nodes) + 3 * len(self._local) + len(self._local) * sum(counts) +
-                           len(self._ss_spheres[0]))
         tables = (self._sphere_rows, self._local, np.array(rows, dtype=np.int64),
                   np.cumsum([0] + counts, dtype=np.int64), np.concatenate(normals), np.concatenate(plane_offsets),
                   np.concatenate(outward), np.concatenate(edge_offsets), self._st_flat, self._st_radius,
-                  self._ss_spheres[0], self._ss_spheres[1], self._ss_row, self._ss_touch, scratch)
+                  self._ss_spheres[0], self._ss_spheres[1], self._ss_row, self._ss_touch)
         return tuple(np.ascontiguousarray(table) for table in tables)
 
     def gaps_numpy_m(self) -> NDArray[np.float64]:
