@@ -89,6 +89,24 @@ def test_local_workers_run_without_the_statistical_profiler(executor):
     assert client.run_on_scheduler(lambda dask_scheduler: dask_scheduler.periodic_callbacks["tick"].callback_time) == 1000
 
 
+def test_a_local_cluster_stops_its_workers_heartbeats_before_it_closes(executor):
+    """A heartbeat on its way while a worker closes is logged as an error with a traceback (dask/distributed#7105);
+    the local cluster stops them first. Here on the shared cluster's real workers, restarted afterwards."""
+    from hbexu.study.executors import stop_heartbeat
+
+    def heartbeat_running(dask_worker):
+        return dask_worker.periodic_callbacks["heartbeat"].is_running()
+
+    client = executor._client
+    assert all(client.run(heartbeat_running).values())
+    try:
+        client.run(stop_heartbeat)
+        assert not any(client.run(heartbeat_running).values())
+    finally:
+        client.run(lambda dask_worker: dask_worker.periodic_callbacks["heartbeat"].start())
+    assert all(client.run(heartbeat_running).values())
+
+
 def test_resume_runs_only_the_missing_cases(speeds_run, executor):
     study, out, _, _ = speeds_run
     deleted = study.cases[1]

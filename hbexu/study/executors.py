@@ -108,6 +108,18 @@ def check_workers(workers: int | None, scheduler: str | None, max_workers: int |
     return workers
 
 
+def stop_heartbeat(dask_worker) -> None:
+    """Stop a worker's heartbeat to the scheduler before its cluster closes.
+
+    A worker closing its connections while a heartbeat is on its way logs "Failed to communicate with
+    scheduler during heartbeat" with a traceback (dask/distributed#7105); on this machine about one local
+    study in twelve ended with one on standard error, after every result had been written.
+    """
+    callback = dask_worker.periodic_callbacks.get("heartbeat")
+    if callback is not None:
+        callback.stop()
+
+
 @contextmanager
 def dask_executor(scheduler: str | None = None, workers: int | None = None,
                   max_workers: int | None = None) -> Iterator[Executor]:
@@ -172,6 +184,8 @@ def dask_executor(scheduler: str | None = None, workers: int | None = None,
         executor = client.get_executor(pure=False)
         yield executor
     finally:
+        if cluster is not None:
+            client.run(stop_heartbeat, on_error="ignore")
         client.close()
         if cluster is not None:
             cluster.close()
