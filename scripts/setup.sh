@@ -9,6 +9,8 @@ ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 # gcc, libc6-dev: the pair gaps' compiled extension (hbexu/contact/_gapkernel.c; without them the gaps run in numpy)
 DEBIAN_PACKAGES=(libgl1 libx11-6 xvfb xauth libpango-1.0-0 libpangoft2-1.0-0 libharfbuzz-subset0 fonts-dejavu-core
                  gcc libc6-dev)
+# what the caller adds (scripts/test.sh: poppler-utils, whose pdftotext reads the report's PDF back)
+DEBIAN_PACKAGES+=(${EXTRA_DEBIAN_PACKAGES[@]+"${EXTRA_DEBIAN_PACKAGES[@]}"})
 
 missing=()
 if command -v dpkg >/dev/null 2>&1; then
