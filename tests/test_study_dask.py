@@ -226,6 +226,9 @@ def test_the_study_benchmark_command_refuses_bad_cases_before_it_prints_anything
     assert main(["bench", "study", "--cases", "31"]) == 2
     captured = capsys.readouterr()
     assert captured.out == "" and "cases must be an integer in [1, 30], got 31" in captured.err
+    assert main(["bench", "study", "--cluster", "slurm"]) == 2
+    captured = capsys.readouterr()
+    assert captured.out == "" and "--cluster must be one of ['local', 'command-line'], got 'slurm'" in captured.err
 
 
 def test_each_count_of_the_study_benchmark_runs_in_a_new_process(monkeypatch):
@@ -235,7 +238,8 @@ def test_each_count_of_the_study_benchmark_runs_in_a_new_process(monkeypatch):
 
     calls = []
 
-    def fake(workers, cases, end_time_s):
+    def fake(workers, cases, end_time_s, cluster):
+        assert cluster == "local"
         calls.append(workers)
         return {"workers": workers, "cases": cases, "startup_s": 1.0, "wall_time_s": 2.0 + len(calls),
                 "cases_per_minute": 60.0 * cases / (2.0 + len(calls)), "mean_case_wall_time_s": 0.5,
@@ -280,7 +284,7 @@ def test_a_study_benchmark_process_that_fails_says_so():
     import hbexu.bench.study as bench
 
     with pytest.raises(RuntimeError, match="process for 1 worker"):
-        bench._in_new_process(1, 0, 0.01)  # 0 cases: the child's error
+        bench._in_new_process(1, 0, 0.01, "local")  # 0 cases: the child's error
     with pytest.raises(RuntimeError, match="side-by-side solve process failed"):
         bench._solo_processes(1, 0, 0.01, "")  # no timed solve: the child's error
 

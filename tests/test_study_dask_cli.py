@@ -6,73 +6,55 @@ from __future__ import annotations
 
 import json
 import os
-import shutil
-import subprocess
+import socket
 import sys
-import time
-from pathlib import Path
 
 import pytest
 
-import hbexu
 from hbexu.cli import main
+from hbexu.errors import HbexuInputError
 from hbexu.study import dask_executor, run_pedestrian_van_case, run_study, study_from_mapping
+from hbexu.study.command_line_cluster import command_line_cluster, dask_command
 from hbexu.study.store import case_path
 
 pytest.importorskip("distributed")
 
 #: differ between runs of one case (timing), everything else in results.json must be equal
 TIMING_KEYS = ("wall_time_s", "steps_per_second", "real_time_factor", "case_wall_time_s", "case")
-START_TIMEOUT_S = 60.0
-
-
-def _dask_command() -> str:
-    command = shutil.which("dask", path=str(Path(sys.executable).parent)) or shutil.which("dask")
-    if command is None:
-        pytest.skip("Dask's command-line tool 'dask' is not installed")
-    return command
 
 
 @pytest.fixture(scope="module")
 def cluster(tmp_path_factory):
-    """``dask scheduler`` on a free port of 127.0.0.1 and two ``dask worker`` processes (one thread each); the
-    workers import this hbexu (its folder first on their path). Yields the scheduler's address."""
-    dask = _dask_command()
-    folder = tmp_path_factory.mktemp("dask-cluster")
-    scheduler_file = folder / "scheduler.json"
-    environment = dict(os.environ, PYTHONPATH=os.pathsep.join(
-        [str(Path(hbexu.__file__).resolve().parents[1]), os.environ.get("PYTHONPATH", "")]))
-    # an idle timeout ends the scheduler, and a death timeout the workers, should this process die first
-    commands = [[dask, "scheduler", "--host", "127.0.0.1", "--port", "0", "--no-dashboard",
-                 "--scheduler-file", str(scheduler_file), "--idle-timeout", "600"]]
-    commands += [[dask, "worker", "--scheduler-file", str(scheduler_file), "--nworkers", "1", "--nthreads", "1",
-                  "--no-dashboard", "--memory-limit", "0", "--death-timeout", "60", "--name", f"worker-{i}",
-                  "--local-directory", str(folder / f"worker-{i}")] for i in range(2)]
-    processes = []
+    """``dask scheduler`` on a free port of 127.0.0.1 and two ``dask worker`` processes (one thread each), started
+    by :func:`hbexu.study.command_line_cluster.command_line_cluster`. Yields the scheduler's address."""
     try:
-        for index, command in enumerate(commands):
-            log = open(folder / f"{command[1]}-{index}.log", "wb")
-            processes.append(subprocess.Popen(command, stdout=log, stderr=subprocess.STDOUT, env=environment,
-                                              cwd=folder))
-            log.close()
-            if index == 0:  # the workers read the scheduler's address from its file
-                deadline = time.monotonic() + START_TIMEOUT_S
-                while not scheduler_file.exists() or not scheduler_file.read_text().strip():
-                    assert processes[0].poll() is None, (folder / "scheduler-0.log").read_text()
-                    assert time.monotonic() < deadline, "dask scheduler did not start"
-                    time.sleep(0.1)
-        address = json.loads(scheduler_file.read_text())["address"]
+        dask_command()
+    except HbexuInputError:
+        pytest.skip("Dask's command-line tool 'dask' is not installed")
+    with command_line_cluster(2, tmp_path_factory.mktemp("dask-cluster")) as address:
         assert address.startswith("tcp://127.0.0.1:")
         yield address
-    finally:
-        for process in reversed(processes):  # only the processes this fixture started
-            process.terminate()
-        for process in processes:
-            try:
-                process.wait(timeout=30)
-            except subprocess.TimeoutExpired:
-                process.kill()
-                process.wait()
+
+
+def test_the_cluster_processes_are_dasks_own_and_stop_with_the_block(tmp_path):
+    """One scheduler and the workers asked for, each a process started with Dask's command-line tool, all gone
+    after the block; the Dask settings reach them as the environment variables Dask reads."""
+    from distributed import Client
+
+    from hbexu.study.command_line_cluster import dask_environment
+
+    environment = {**os.environ, **dask_environment({"distributed.admin.tick.interval": "1s"})}
+    assert environment["DASK_DISTRIBUTED__ADMIN__TICK__INTERVAL"] == "1s"
+    with command_line_cluster(1, tmp_path, environment) as address:
+        with Client(address, timeout=30) as client:
+            client.wait_for_workers(1, timeout=60)
+            assert client.run_on_scheduler(lambda dask_scheduler: dask_scheduler.periodic_callbacks["tick"]
+                                           .callback_time) == 1000
+            assert list(client.run(lambda: sys.argv[0]).values())[0].endswith("dask")
+        logs = sorted(p.name for p in tmp_path.glob("*.log"))
+    assert logs == ["scheduler.log", "worker-0.log"]
+    with pytest.raises(OSError):
+        socket.create_connection(tuple(address.removeprefix("tcp://").rsplit(":", 1)), timeout=2).close()
 
 
 def _without_timing(document):
@@ -100,3 +82,22 @@ def test_the_sweep_command_runs_on_the_cluster(cluster, tmp_path, capsys):
     assert main(["sweep", str(study), "--out", str(out), "--scheduler", cluster, "--workers", "2", "--quiet"]) == 0
     assert "2 case(s) run, 0 resumed, 0 failed of 2" in capsys.readouterr().out
     assert len((out / "results.csv").read_text().splitlines()) == 3
+
+
+def test_the_study_benchmark_runs_on_clusters_started_with_dasks_tools(capsys):
+    """``hbexu bench study --cluster command-line``: each worker count on a new scheduler and workers, each a
+    process started with ``dask scheduler`` / ``dask worker``, all of them gone afterwards."""
+    import psutil
+
+    def dask_processes():
+        return {p.pid for p in psutil.process_iter(["cmdline"])
+                if any(part.endswith("dask") for part in (p.info["cmdline"] or [])[:2])
+                and "--scheduler-file" in (p.info["cmdline"] or [])}
+
+    before = dask_processes()
+    assert main(["bench", "study", "--cluster", "command-line", "--cases", "2", "--workers", "1", "2",
+                 "--end-time", "0.01"]) == 0
+    out = capsys.readouterr().out
+    assert "started with Dask's command-line tools" in out and "1 worker: " in out and "2 workers: " in out
+    assert "2 / 1 worker: " in out
+    assert dask_processes() <= before

@@ -145,6 +145,9 @@ def _study_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--end-time", type=finite_float, default=0.3, help="simulated time per case, s (0.3)")
     parser.add_argument("--rounds", type=positive_int, default=1, help="runs of each worker count, in turn; "
                         "the medians are printed (1)")
+    parser.add_argument("--cluster", default="local", help="'local': a local Dask cluster the study's process "
+                        "starts; 'command-line': a scheduler and workers, each a process started with Dask's "
+                        "command-line tools (dask scheduler, dask worker) on 127.0.0.1, as on a cluster (local)")
 
 
 def study_lines(rows: list[dict[str, Any]]) -> list[str]:
@@ -176,13 +179,18 @@ def study_lines(rows: list[dict[str, Any]]) -> list[str]:
 
 
 def _study(args: argparse.Namespace) -> int:
-    from hbexu.bench.study import speed_study, sweep_benchmark
+    from hbexu.bench.study import CLUSTERS, speed_study, sweep_benchmark
+    from hbexu.config import check_choice
 
-    speed_study(args.cases, args.end_time)  # its input errors before the heading
+    check_choice(args.cluster, CLUSTERS, "--cluster")  # the input errors before the heading
+    speed_study(args.cases, args.end_time)
+    where = ("a local Dask cluster" if args.cluster == "local" else
+             "a Dask cluster started with Dask's command-line tools (a scheduler and the workers each a process of its own)")
     _print(f"pedestrian-van study: {args.cases} cases of {args.end_time} s each (van speeds from 20 km/h), from "
-           f"scratch on a local Dask cluster of each worker count, each in a new process"
+           f"scratch on {where} of each worker count, each in a new process"
            + (f"; medians of {args.rounds} rounds" if args.rounds > 1 else ""))
-    rows = args.results["worker_counts"] = sweep_benchmark(args.workers, args.cases, args.end_time, args.rounds)
+    rows = args.results["worker_counts"] = sweep_benchmark(args.workers, args.cases, args.end_time, args.rounds,
+                                                           args.cluster)
     for line in study_lines(rows):
         _print(line)
     return 0

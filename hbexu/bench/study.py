@@ -1,4 +1,5 @@
-"""Benchmark of parameter studies: cases per minute on local Dask clusters of 1, 2, ... worker processes.
+"""Benchmark of parameter studies: cases per minute on Dask clusters of 1, 2, ... worker processes, local ones or
+clusters started as on a cluster's machines (Dask's command-line tools, :mod:`hbexu.study.command_line_cluster`).
 
 Every worker count runs in a process of its own (``python -m hbexu.bench.study``): a count run after another in
 the same process would find the libraries of the study's table and plots imported already (0.8 s of a study
@@ -18,6 +19,9 @@ from typing import Any, Sequence
 from hbexu.errors import HbexuInputError
 from hbexu.study.definition import Study, study_from_mapping
 
+#: the clusters a study can be timed on: a local cluster (``LocalCluster``, started by the study's process), or a
+#: scheduler and workers each started as a process of its own with ``dask scheduler`` / ``dask worker``
+CLUSTERS = ("local", "command-line")
 #: what a row of :func:`sweep_benchmark` gives as the median over its rounds
 MEDIAN_KEYS = ("startup_s", "wall_time_s", "cases_per_minute", "mean_case_wall_time_s", "outputs_wall_time_s")
 
@@ -32,10 +36,12 @@ def speed_study(cases: int, end_time_s: float = 0.3) -> Study:
                                "sampling": {"method": "list"}}, "benchmark study")
 
 
-def study_throughput(workers: int, cases: int = 8, end_time_s: float = 0.3) -> dict[str, Any]:
-    """Run the benchmark study once, in this process, on a new local Dask cluster of ``workers`` processes with
-    an empty settled-stance cache (:mod:`hbexu.cache`: every worker settles the subject once, as a first run
-    does).
+def study_throughput(workers: int, cases: int = 8, end_time_s: float = 0.3, cluster: str = "local") -> dict[str, Any]:
+    """Run the benchmark study once, in this process, on a new Dask cluster (``cluster``, one of :data:`CLUSTERS`)
+    of ``workers`` processes with an empty settled-stance cache (:mod:`hbexu.cache`: every worker settles the
+    subject once, as a first run does). A command-line cluster's processes get the local cluster's Dask settings
+    (:data:`hbexu.study.executors.LOCAL_WORKER_CONFIG`) as environment variables, as the README says to start
+    them.
 
     Returns
     -------
@@ -47,18 +53,26 @@ def study_throughput(workers: int, cases: int = 8, end_time_s: float = 0.3) -> d
     """
     import os
 
+    from contextlib import nullcontext
+
     from hbexu.cache import CACHE_DIR_VARIABLE
-    from hbexu.study.executors import dask_executor
+    from hbexu.config import check_choice
+    from hbexu.study.command_line_cluster import command_line_cluster, dask_environment
+    from hbexu.study.executors import LOCAL_WORKER_CONFIG, dask_executor
     from hbexu.study.runner import run_study
     from hbexu.study.store import case_path
 
+    check_choice(cluster, CLUSTERS, "cluster")
     study = speed_study(cases, end_time_s)
     previous = os.environ.get(CACHE_DIR_VARIABLE)
     started = time.perf_counter()
-    with tempfile.TemporaryDirectory() as cache, tempfile.TemporaryDirectory() as directory:
+    with tempfile.TemporaryDirectory() as cache, tempfile.TemporaryDirectory() as directory, \
+            tempfile.TemporaryDirectory() as logs:
         os.environ[CACHE_DIR_VARIABLE] = cache  # the workers inherit it when they start
         try:
-            with dask_executor(workers=workers) as executor:
+            processes = command_line_cluster(workers, logs, {**os.environ, **dask_environment(LOCAL_WORKER_CONFIG)}) \
+                if cluster == "command-line" else nullcontext(None)
+            with processes as scheduler, dask_executor(scheduler, workers) as executor:
                 startup = time.perf_counter() - started
                 summary = run_study(study, directory, executor)
         finally:
@@ -68,14 +82,14 @@ def study_throughput(workers: int, cases: int = 8, end_time_s: float = 0.3) -> d
                 os.environ[CACHE_DIR_VARIABLE] = previous
         case_times = [json.loads(case_path(directory, c.case_id).read_text())["case_wall_time_s"]
                       for c in study.cases]
-    return {"workers": workers, "cases": len(study.cases), "startup_s": startup, "wall_time_s": summary.wall_time_s,
+    return {"workers": workers, "cluster": cluster, "cases": len(study.cases), "startup_s": startup, "wall_time_s": summary.wall_time_s,
             "cases_per_minute": summary.cases_per_minute, "mean_case_wall_time_s": sum(case_times) / len(case_times),
             "outputs_wall_time_s": summary.outputs_wall_time_s}
 
 
-def _in_new_process(workers: int, cases: int, end_time_s: float) -> dict[str, Any]:
+def _in_new_process(workers: int, cases: int, end_time_s: float, cluster: str) -> dict[str, Any]:
     """:func:`study_throughput` in a new Python process."""
-    command = [sys.executable, "-m", "hbexu.bench.study", str(workers), str(cases), repr(end_time_s)]
+    command = [sys.executable, "-m", "hbexu.bench.study", str(workers), str(cases), repr(end_time_s), cluster]
     done = subprocess.run(command, capture_output=True, text=True)
     if done.returncode != 0:
         last = (done.stderr.strip().splitlines() or ["no message"])[-1]
@@ -130,8 +144,8 @@ def machine_slowdown(counts: Sequence[int], solves: int = 6, end_time_s: float =
 
 
 def sweep_benchmark(workers: Sequence[int] = (1, 2), cases: int = 8, end_time_s: float = 0.3,
-                    rounds: int = 1) -> list[dict[str, Any]]:
-    """Run the same study from scratch for each worker count, each in a new process
+                    rounds: int = 1, cluster: str = "local") -> list[dict[str, Any]]:
+    """Run the same study from scratch for each worker count, each in a new process and on a new cluster
     (:func:`study_throughput`), the counts in turn for ``rounds`` rounds (a drift of the machine's speed falls
     on all of them).
 
@@ -144,11 +158,12 @@ def sweep_benchmark(workers: Sequence[int] = (1, 2), cases: int = 8, end_time_s:
         on a machine whose speed drifts); for each count above 1 also ``machine_slowdown_runs``, each round's
         :func:`machine_slowdown` measured right after its studies, and their median ``machine_slowdown``.
     """
-    from hbexu.config import check_count
+    from hbexu.config import check_choice, check_count
     from hbexu.study.executors import check_workers
 
     # the inputs' errors here, not in a child process
     check_count(rounds, "rounds")
+    check_choice(cluster, CLUSTERS, "cluster")
     speed_study(cases, end_time_s)
     for count in workers:
         check_workers(count, None)
@@ -156,13 +171,13 @@ def sweep_benchmark(workers: Sequence[int] = (1, 2), cases: int = 8, end_time_s:
     slowdowns: dict[int, list[float]] = {count: [] for count in workers if count > 1}
     for _ in range(rounds):
         for count in workers:
-            runs[count].append(_in_new_process(count, cases, end_time_s))
+            runs[count].append(_in_new_process(count, cases, end_time_s, cluster))
         for count, slowdown in machine_slowdown(list(slowdowns), end_time_s=end_time_s).items():
             slowdowns[count].append(slowdown)
     rows = []
     for count, results in runs.items():
         rates = [r["cases_per_minute"] for r in results]
-        rows.append({"workers": count, "cases": results[0]["cases"], "rounds": rounds,
+        rows.append({"workers": count, "cluster": cluster, "cases": results[0]["cases"], "rounds": rounds,
                      **{key: statistics.median(r[key] for r in results) for key in MEDIAN_KEYS},
                      "cases_per_minute_range": (min(rates), max(rates)), "cases_per_minute_runs": rates})
         if count in slowdowns:
@@ -171,9 +186,9 @@ def sweep_benchmark(workers: Sequence[int] = (1, 2), cases: int = 8, end_time_s:
     return rows
 
 
-if __name__ == "__main__":  # for sweep_benchmark: a count's study (workers, cases, end time: its row as JSON), or
-    # "solo" with solves and end time (solo_solves' median)
+if __name__ == "__main__":  # for sweep_benchmark: a count's study (workers, cases, end time, cluster: its row as
+    # JSON), or "solo" with solves and end time (solo_solves' median)
     if sys.argv[1] == "solo":
         print(json.dumps(solo_solves(int(sys.argv[2]), float(sys.argv[3]))))
     else:
-        print(json.dumps(study_throughput(int(sys.argv[1]), int(sys.argv[2]), float(sys.argv[3]))))
+        print(json.dumps(study_throughput(int(sys.argv[1]), int(sys.argv[2]), float(sys.argv[3]), sys.argv[4])))
