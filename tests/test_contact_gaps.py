@@ -77,6 +77,26 @@ def test_without_the_extension_the_numpy_path_gives_the_gaps(van_pairs, monkeypa
     np.testing.assert_allclose(pairs.gaps_m()[len(st):], ss, rtol=0, atol=1e-13)
 
 
+def test_a_run_without_the_extension_says_so(monkeypatch):
+    """Without the extension (no C compiler at installation) a run still works, on the numpy path, and says so: a
+    slower path is not chosen silently. With it installed nothing is said, even when a process asks for numpy."""
+    import warnings
+
+    import exudyn as exu
+
+    from hbexu.errors import HbexuWarning
+
+    mbs = exu.SystemContainer().AddSystem()
+    monkeypatch.setattr(pairs_module, "GAP_KERNEL", "numpy")
+    monkeypatch.setattr(pairs_module, "_gapkernel", None)
+    with pytest.warns(HbexuWarning, match="compiled extension is not installed.*numpy.*slower"):
+        pairs_module.PairContacts(mbs, 0.02, 1e-3, 0.1)
+    monkeypatch.setattr(pairs_module, "GAP_KERNEL", "compiled")
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        pairs_module.PairContacts(mbs, 0.02, 1e-3, 0.1)
+
+
 @compiled
 def test_the_kernel_names_the_array_it_cannot_take(van_pairs):
     mbs, pairs, _ = van_pairs

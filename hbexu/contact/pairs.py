@@ -27,6 +27,7 @@ pool that runs short serves its nearest pairs first and counts the others
 
 from __future__ import annotations
 
+import warnings
 from dataclasses import dataclass, field
 from typing import Any, Mapping, Sequence
 
@@ -35,7 +36,7 @@ from numpy.typing import NDArray
 
 from hbexu.assembly.state import NodeStates
 from hbexu.contact.laws import ContactLaw, Layer
-from hbexu.errors import HbexuInputError
+from hbexu.errors import HbexuInputError, HbexuWarning
 from hbexu.stability import DAMPING_STEP_PRODUCT, REFERENCE_STEP_S
 from hbexu.versions import GAP_PATHS, gap_kernel
 
@@ -44,6 +45,13 @@ _gapkernel = gap_kernel()
 #: (:data:`hbexu.versions.GAP_PATHS`) agree to a few units in the last place (tested), which can move a chaotic run
 #: to rest at rounding, so result files name the one that computed them
 GAP_KERNEL = "numpy" if _gapkernel is None else "compiled"
+
+
+#: what a run says once per process when the extension is not installed (it is not an error: the same physics)
+NUMPY_PATH_WARNING = ("the pair gaps' compiled extension is not installed (no C compiler when hbexu was installed): "
+                      "they are worked out in numpy, the same to a few units in the last place but slower (the "
+                      "Python between the step chunks about 1.6 x as long); reinstall with gcc present (bash "
+                      "scripts/setup.sh installs it) for the compiled path")
 
 
 def gap_path() -> str:
@@ -229,6 +237,8 @@ class PairContacts:
                  reference_speed_m_s: float = MINIMUM_IMPACT_SPEED_M_S, fixed_margin_m: float | None = None) -> None:
         import exudyn as exu
 
+        if GAP_KERNEL == "numpy":  # once per process (the warnings filter's default: once per place)
+            warnings.warn(NUMPY_PATH_WARNING, HbexuWarning, stacklevel=1)
         fixed_margin_m = margin_m if fixed_margin_m is None else fixed_margin_m
         if not (margin_m > 0 and fixed_margin_m > 0 and period_s > 0 and friction_regularisation_m_s > 0):
             raise HbexuInputError(f"pair contacts need margins, period and friction regularisation > 0, got "
