@@ -228,7 +228,17 @@ def test_the_study_benchmark_command_refuses_bad_cases_before_it_prints_anything
     assert captured.out == "" and "cases must be an integer in [1, 30], got 31" in captured.err
     assert main(["bench", "study", "--cluster", "slurm"]) == 2
     captured = capsys.readouterr()
-    assert captured.out == "" and "--cluster must be one of ['local', 'command-line'], got 'slurm'" in captured.err
+    assert captured.out == "" and "cluster must be one of ['local', 'command-line'], got 'slurm'" in captured.err
+
+
+def test_the_study_benchmark_on_command_line_clusters_needs_dasks_tool(monkeypatch, capsys):
+    import hbexu.study.command_line_cluster as command_line
+    from hbexu.cli import main
+
+    monkeypatch.setattr(command_line.shutil, "which", lambda *args, **kwargs: None)
+    assert main(["bench", "study", "--cluster", "command-line", "--cases", "1"]) == 2
+    captured = capsys.readouterr()
+    assert captured.out == "" and "Dask's command-line tool 'dask' is not installed" in captured.err
 
 
 def test_each_count_of_the_study_benchmark_runs_in_a_new_process(monkeypatch):

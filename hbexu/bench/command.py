@@ -179,11 +179,9 @@ def study_lines(rows: list[dict[str, Any]]) -> list[str]:
 
 
 def _study(args: argparse.Namespace) -> int:
-    from hbexu.bench.study import CLUSTERS, speed_study, sweep_benchmark
-    from hbexu.config import check_choice
+    from hbexu.bench.study import check_study_benchmark, sweep_benchmark
 
-    check_choice(args.cluster, CLUSTERS, "--cluster")  # the input errors before the heading
-    speed_study(args.cases, args.end_time)
+    check_study_benchmark(args.workers, args.cases, args.end_time, args.rounds, args.cluster)  # before the heading
     where = ("a local Dask cluster" if args.cluster == "local" else
              "a Dask cluster started with Dask's command-line tools (a scheduler and the workers each a process of its own)")
     _print(f"pedestrian-van study: {args.cases} cases of {args.end_time} s each (van speeds from 20 km/h), from "

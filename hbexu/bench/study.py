@@ -143,6 +143,22 @@ def machine_slowdown(counts: Sequence[int], solves: int = 6, end_time_s: float =
                 for count in counts if count > 1}
 
 
+def check_study_benchmark(workers: Sequence[int], cases: int, end_time_s: float, rounds: int, cluster: str) -> None:
+    """Raise :class:`HbexuInputError` for inputs :func:`sweep_benchmark` cannot run (before it starts anything)."""
+    from hbexu.config import check_choice, check_count
+    from hbexu.study.executors import check_workers
+
+    check_count(rounds, "rounds")
+    check_choice(cluster, CLUSTERS, "cluster")
+    if cluster == "command-line":
+        from hbexu.study.command_line_cluster import dask_command
+
+        dask_command()  # installed
+    speed_study(cases, end_time_s)
+    for count in workers:
+        check_workers(count, None)
+
+
 def sweep_benchmark(workers: Sequence[int] = (1, 2), cases: int = 8, end_time_s: float = 0.3,
                     rounds: int = 1, cluster: str = "local") -> list[dict[str, Any]]:
     """Run the same study from scratch for each worker count, each in a new process and on a new cluster
@@ -158,15 +174,7 @@ def sweep_benchmark(workers: Sequence[int] = (1, 2), cases: int = 8, end_time_s:
         on a machine whose speed drifts); for each count above 1 also ``machine_slowdown_runs``, each round's
         :func:`machine_slowdown` measured right after its studies, and their median ``machine_slowdown``.
     """
-    from hbexu.config import check_choice, check_count
-    from hbexu.study.executors import check_workers
-
-    # the inputs' errors here, not in a child process
-    check_count(rounds, "rounds")
-    check_choice(cluster, CLUSTERS, "cluster")
-    speed_study(cases, end_time_s)
-    for count in workers:
-        check_workers(count, None)
+    check_study_benchmark(workers, cases, end_time_s, rounds, cluster)  # here, not in a child process
     runs: dict[int, list[dict[str, Any]]] = {count: [] for count in workers}
     slowdowns: dict[int, list[float]] = {count: [] for count in workers if count > 1}
     for _ in range(rounds):
