@@ -182,8 +182,8 @@ def _study(args: argparse.Namespace) -> int:
     from hbexu.bench.study import check_study_benchmark, sweep_benchmark
 
     check_study_benchmark(args.workers, args.cases, args.end_time, args.rounds, args.cluster)  # before the heading
-    where = ("a local Dask cluster" if args.cluster == "local" else
-             "a Dask cluster started with Dask's command-line tools (a scheduler and the workers each a process of its own)")
+    where = ("a local Dask cluster" if args.cluster == "local" else "a Dask cluster started with Dask's "
+             "command-line tools (a scheduler and the workers each a process of its own)")
     _print(f"pedestrian-van study: {args.cases} cases of {args.end_time} s each (van speeds from 20 km/h), from "
            f"scratch on {where} of each worker count, each in a new process"
            + (f"; medians of {args.rounds} rounds" if args.rounds > 1 else ""))

@@ -52,7 +52,6 @@ def study_throughput(workers: int, cases: int = 8, end_time_s: float = 0.3, clus
         last case, s).
     """
     import os
-
     from contextlib import nullcontext
 
     from hbexu.cache import CACHE_DIR_VARIABLE
@@ -82,9 +81,9 @@ def study_throughput(workers: int, cases: int = 8, end_time_s: float = 0.3, clus
                 os.environ[CACHE_DIR_VARIABLE] = previous
         case_times = [json.loads(case_path(directory, c.case_id).read_text())["case_wall_time_s"]
                       for c in study.cases]
-    return {"workers": workers, "cluster": cluster, "cases": len(study.cases), "startup_s": startup, "wall_time_s": summary.wall_time_s,
-            "cases_per_minute": summary.cases_per_minute, "mean_case_wall_time_s": sum(case_times) / len(case_times),
-            "outputs_wall_time_s": summary.outputs_wall_time_s}
+    return {"workers": workers, "cluster": cluster, "cases": len(study.cases), "startup_s": startup,
+            "wall_time_s": summary.wall_time_s, "cases_per_minute": summary.cases_per_minute,
+            "mean_case_wall_time_s": sum(case_times) / len(case_times), "outputs_wall_time_s": summary.outputs_wall_time_s}
 
 
 def _in_new_process(workers: int, cases: int, end_time_s: float, cluster: str) -> dict[str, Any]:
