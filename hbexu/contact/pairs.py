@@ -41,22 +41,22 @@ from hbexu.stability import DAMPING_STEP_PRODUCT, REFERENCE_STEP_S
 from hbexu.versions import GAP_PATHS, gap_kernel
 
 _gapkernel = gap_kernel()
-#: the gap path installed: ``"numpy"`` where the extension was not built (no C compiler). The two paths
-#: (:data:`hbexu.versions.GAP_PATHS`) agree to a few units in the last place (tested), which can move a chaotic run
-#: to rest at rounding, so result files name the one that computed them
-GAP_KERNEL = "numpy" if _gapkernel is None else "compiled"
-
-
-#: what a run says once per process when the extension is not installed (it is not an error: the same physics)
-NUMPY_PATH_WARNING = ("the pair gaps' compiled extension is not installed (no C compiler when hbexu was installed): "
-                      "they are worked out in numpy, the same to a few units in the last place but slower (the "
-                      "Python between the step chunks about 1.6 x as long); reinstall with gcc present (bash "
-                      "scripts/setup.sh installs it) for the compiled path")
 
 
 def gap_path() -> str:
     """The path the gaps are worked out by in this process now (:data:`GAP_KERNEL` unless :func:`set_gap_path`)."""
     return "numpy" if _gapkernel is None else "compiled"
+
+
+#: the gap path installed: ``"numpy"`` where the extension was not built (no C compiler). The two paths
+#: (:data:`hbexu.versions.GAP_PATHS`) agree to a few units in the last place (tested), which can move a chaotic run
+#: to rest at rounding, so result files name the one that computed them
+GAP_KERNEL = gap_path()
+#: what a run says once per process when the extension is not installed (it is not an error: the same physics)
+NUMPY_PATH_WARNING = ("the pair gaps' compiled extension is not installed (no C compiler when hbexu was installed): "
+                      "they are worked out in numpy, the same to a few units in the last place but slower (the "
+                      "Python between the step chunks about 1.6 x as long); reinstall with gcc present (bash "
+                      "scripts/setup.sh installs it) for the compiled path")
 
 
 def set_gap_path(path: str) -> None:
