@@ -84,16 +84,20 @@ def test_the_sweep_command_runs_on_the_cluster(cluster, tmp_path, capsys):
     assert len((out / "results.csv").read_text().splitlines()) == 3
 
 
+def _dask_processes():
+    """Running ``dask scheduler`` / ``dask worker`` processes started with a scheduler file (as hbexu starts them)."""
+    import psutil
+
+    return {p.pid for p in psutil.process_iter(["cmdline", "status"])
+            if p.info["status"] != psutil.STATUS_ZOMBIE
+            and any(part.endswith("dask") for part in (p.info["cmdline"] or [])[:2])
+            and "--scheduler-file" in (p.info["cmdline"] or [])}
+
+
 def test_the_study_benchmark_runs_on_clusters_started_with_dasks_tools(capsys):
     """``hbexu bench study --cluster command-line``: each worker count on a new scheduler and workers, each a
     process started with ``dask scheduler`` / ``dask worker``, all of them gone afterwards."""
-    import psutil
-
-    def dask_processes():
-        return {p.pid for p in psutil.process_iter(["cmdline"])
-                if any(part.endswith("dask") for part in (p.info["cmdline"] or [])[:2])
-                and "--scheduler-file" in (p.info["cmdline"] or [])}
-
+    dask_processes = _dask_processes
     before = dask_processes()
     assert main(["bench", "study", "--cluster", "command-line", "--cases", "2", "--workers", "1", "2",
                  "--end-time", "0.01"]) == 0
@@ -101,3 +105,32 @@ def test_the_study_benchmark_runs_on_clusters_started_with_dasks_tools(capsys):
     assert "started with Dask's command-line tools" in out and "1 worker: " in out and "2 workers: " in out
     assert "2 / 1 worker: " in out
     assert dask_processes() <= before
+
+
+def test_an_interrupted_study_benchmark_stops_the_cluster_it_started(tmp_path):
+    """An interrupt of the benchmark's process alone (not of its whole process group, as Ctrl-C would send) reaches
+    the count's process, which stops its scheduler and workers: none is left running."""
+    import signal
+    import subprocess
+    import time
+
+    def start_new_session():
+        os.setsid()
+        signal.signal(signal.SIGINT, signal.SIG_DFL)  # as in a terminal, not ignored as in a background job
+
+    before = _dask_processes()
+    bench = subprocess.Popen([sys.executable, "-m", "hbexu", "bench", "study", "--cluster", "command-line",
+                              "--cases", "30", "--workers", "1"], preexec_fn=start_new_session,
+                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, cwd=tmp_path)
+    try:
+        deadline = time.monotonic() + 60
+        while not _dask_processes() - before:  # the count's cluster is up
+            assert bench.poll() is None and time.monotonic() < deadline, bench.stderr.read()
+            time.sleep(0.2)
+        bench.send_signal(signal.SIGINT)
+        _, err = bench.communicate(timeout=120)
+    finally:
+        if bench.poll() is None:
+            bench.kill()
+    assert bench.returncode == 130 and "hbexu: interrupted" in err
+    assert not _dask_processes() - before
