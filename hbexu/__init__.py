@@ -7,6 +7,11 @@ physiological joint limits. Data flow: anthropometric data -> segments -> joints
 
 __version__ = "0.1.0"
 
+# Exudyn's compiled module is chosen at its first import, so before any hbexu module imports it
+from hbexu.exudyn_module import import_exudyn
+
+import_exudyn()
+
 from hbexu.assembly.formulation import Formulation, formulation_for
 from hbexu.assembly.model import HumanModel, build_model
 from hbexu.assembly.sensors import add_head_acceleration_sensor, add_segment_sensor

@@ -39,6 +39,7 @@ from typing import Callable, Mapping, TypeVar
 import numpy as np
 
 from hbexu.errors import HbexuInputError, HbexuOutputError
+from hbexu.exudyn_module import loaded_exudyn_module
 from hbexu.files import atomic_write_bytes
 from hbexu.versions import scipy_version
 
@@ -81,7 +82,9 @@ def code_fingerprint() -> str:
     for path in sorted(p for p in root.rglob("*") if p.is_file() and "__pycache__" not in p.parts):
         digest.update(path.relative_to(root).as_posix().encode() + b"\0")
         digest.update(hashlib.sha256(path.read_bytes()).digest())
-    versions = (sys.version, np.__version__, scipy_version(), exudyn.__version__, platform.machine())
+    # the two compiled modules round differently, so a stance settled on one is not the other's
+    versions = (sys.version, np.__version__, scipy_version(), exudyn.__version__, loaded_exudyn_module(),
+                platform.machine())
     digest.update(repr(versions).encode())
     return digest.hexdigest()
 

@@ -386,8 +386,12 @@ def write_error_log(error: BaseException, argv: Sequence[str]) -> Path | None:
     import tempfile
     import traceback
 
+    from hbexu.exudyn_module import loaded_exudyn_module
+
     stamp = datetime.datetime.now(datetime.timezone.utc).strftime("%Y%m%dT%H%M%SZ")
-    text = (f"hbexu {__version__}, Python {platform.python_version()}, {platform.platform()}\n"
+    # the Exudyn module too: exudynCPPfast has no range checks (HBEXU_EXUDYN_MODULE=checked to rule that out)
+    text = (f"hbexu {__version__}, Python {platform.python_version()}, {platform.platform()}, Exudyn module "
+            f"{loaded_exudyn_module()}\n"
             f"command: hbexu {' '.join(argv)}\n\n" + "".join(traceback.format_exception(error)))
     for folder in (log_folder(), Path(tempfile.gettempdir()) / "hbexu-logs"):
         try:

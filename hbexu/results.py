@@ -55,16 +55,20 @@ RESULT_FILES = ("results.json", "channels.npz", "channels.csv", "poses.npz")
 
 
 def library_versions() -> dict[str, str]:
-    """Versions of hbexu, Exudyn, numpy, scipy and Python, and the path the pair gaps are worked out by
-    (``gap_kernel``: ``"compiled"`` or ``"numpy"``, which agree to rounding: :func:`hbexu.contact.pairs.gap_path`)."""
+    """Versions of hbexu, Exudyn, numpy, scipy and Python, Exudyn's compiled module (``exudyn_module``:
+    ``"exudynCPPfast"`` or ``"exudynCPP"``, which round differently: :mod:`hbexu.exudyn_module`) and the path the
+    pair gaps are worked out by (``gap_kernel``: ``"compiled"`` or ``"numpy"``, which agree to rounding:
+    :func:`hbexu.contact.pairs.gap_path`)."""
     import exudyn
 
     from hbexu import __version__
     from hbexu.contact.pairs import gap_path
+    from hbexu.exudyn_module import loaded_exudyn_module
     from hbexu.versions import scipy_version
 
-    return {"hbexu": __version__, "exudyn": exudyn.__version__, "numpy": np.__version__,
-            "scipy": scipy_version(), "python": platform.python_version(), "gap_kernel": gap_path()}
+    return {"hbexu": __version__, "exudyn": exudyn.__version__, "exudyn_module": loaded_exudyn_module(),
+            "numpy": np.__version__, "scipy": scipy_version(), "python": platform.python_version(),
+            "gap_kernel": gap_path()}
 
 
 def _npz_bytes(arrays: Mapping[str, np.ndarray]) -> bytes:

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import os
 import subprocess
 import sys
 
@@ -86,16 +87,36 @@ def test_a_benchmark_record_in_a_folder_is_refused_before_the_benchmark_runs(cap
     assert captured.out == "" and "benchmark record" in captured.err and "is a folder" in captured.err
 
 
+IMPACT_BENCHMARK = ["bench", "impact", "--end-time", "0.02", "--repeats", "1", "--solver", "velocity_verlet", "rk44"]
+
+
+def _prints_both_paths(out: str, module: str, parts: tuple[str, ...]) -> None:
+    assert f"velocity_verlet (default) on {module}: solve" in out and f"rk44 (--solver rk44) on {module}: solve" in out
+    assert out.count("steps/s equivalent") == 4 and out.count("x real time") == 2
+    for part in parts + ("Python between the step chunks", "with the compiled gaps", "pair objects for",
+                         "switched on on average"):
+        assert out.count(part) == 2, part
+
+
 def test_impact_benchmark_prints_each_solver_path_and_where_the_solve_goes(capsys):
     """Printed numbers only (speed belongs in benchmarks, not in timed tests): every path, its steps per second
-    and real-time factor, and the solve's breakdown."""
-    assert main(["bench", "impact", "--end-time", "0.02", "--repeats", "1", "--solver", "velocity_verlet", "rk44"]) == 0
-    out = capsys.readouterr().out
-    assert "velocity_verlet (default): solve" in out and "rk44 (--solver rk44): solve" in out
-    assert out.count("steps/s equivalent") == 4 and out.count("x real time") == 2
-    for part in ("forces", "contact states", "sensors", "integration", "mass matrix", "Python between the step chunks",
-                 "with the compiled gaps", "pair objects for", "switched on on average"):
-        assert out.count(part) == 2, part
+    and real-time factor, and the solve's breakdown as far as the loaded Exudyn module times it."""
+    from hbexu.exudyn_module import exudyn_keeps_timers, loaded_exudyn_module
+
+    assert main(IMPACT_BENCHMARK) == 0
+    module = loaded_exudyn_module()
+    parts = ("forces", "contact states", "sensors", "integration", "mass matrix", "the rest") if exudyn_keeps_timers() \
+        else (f"({module} keeps no timers: HBEXU_EXUDYN_MODULE=checked times its parts",)
+    _prints_both_paths(capsys.readouterr().out, module, parts)
+
+
+def test_impact_benchmark_on_the_checked_module_times_exudyn_s_parts():
+    environment = dict(os.environ, HBEXU_EXUDYN_MODULE="checked")
+    completed = subprocess.run([sys.executable, "-m", "hbexu", *IMPACT_BENCHMARK], capture_output=True, text=True,
+                               env=environment, timeout=600)
+    assert completed.returncode == 0, completed.stderr
+    _prints_both_paths(completed.stdout, "exudynCPP", ("forces (joints, switched-on pairs)", "contact states",
+                                                       "sensors", "integration", "mass matrix", "the rest"))
 
 
 def test_event_benchmark_prints_the_wall_time_per_simulated_second(capsys):

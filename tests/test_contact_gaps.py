@@ -249,9 +249,14 @@ def test_the_compiled_strike_check_finds_the_numpy_frequency(van_pairs):
 
 
 @compiled
-def test_an_impact_runs_the_same_to_the_last_bit_with_either_gap_path(monkeypatch):
+def test_an_impact_runs_the_same_with_either_gap_path(monkeypatch):
     """The validation impact through the van's strike and the head's (0.12 s) with the compiled gaps and with the
-    numpy path: the same switchings, so every channel is the same to the last bit."""
+    numpy path: the same switchings, and every channel of the body the same to the last bit.
+
+    The two paths may hand a pair a different object of its pool, and Exudyn adds the objects' forces on the van
+    in object order: on exudynCPPfast the van's acceleration then differs at 1e-19 m/s^2, which the van's
+    balance (mass times acceleration) turns into up to 2e-12 N (measured) of the summed contact force on the
+    body, whose peak is kilonewtons."""
     from hbexu.scenarios.impact import simulate_pedestrian_van
     from hbexu.scenarios.pedestrian_van import ImpactConfig
 
@@ -260,6 +265,11 @@ def test_an_impact_runs_the_same_to_the_last_bit_with_either_gap_path(monkeypatc
     monkeypatch.setattr(pairs_module, "_gapkernel", None)
     numpy_run = simulate_pedestrian_van(config)
     assert compiled_run.channels.keys() == numpy_run.channels.keys()
+    assert compiled_run.metrics["contact_switchings"] == numpy_run.metrics["contact_switchings"]
     for name, channel in compiled_run.channels.items():
-        np.testing.assert_array_equal(channel.values, numpy_run.channels[name].values, err_msg=name)
+        if name == "body_contact_force_global":
+            np.testing.assert_allclose(channel.values, numpy_run.channels[name].values, rtol=0,
+                                       atol=1e-12 * np.abs(channel.values).max(), err_msg=name)
+        else:
+            np.testing.assert_array_equal(channel.values, numpy_run.channels[name].values, err_msg=name)
     assert compiled_run.metrics["head_acceleration_peak_cfc1000_g"] > 100  # the head has struck the van

@@ -142,7 +142,12 @@ def test_study_size_and_workers_are_bounded_before_anything_starts():
     with pytest.raises(HbexuInputError, match="stature_m must be in"):
         study_from_mapping({"scenario": {"name": "pedestrian-van"}, "vary": {"stature_m": [1.8, 5.0]}})
     limit = max_local_workers()
-    with pytest.raises(HbexuInputError, match=f"limit of {limit} local worker processes"):
+    with pytest.raises(HbexuInputError, match=f"limit of {limit} local worker processes.*; raise it with "
+                                              f"--max-workers {limit + 1}$"):
         check_workers(limit + 1, None)
+    with pytest.raises(HbexuInputError, match=f"; raise it with max_workers={limit + 1}$"):
+        check_workers(limit + 1, None, raise_with="max_workers=")
+    with pytest.raises(HbexuInputError, match=r"local worker processes \([^)]*\)$"):  # nothing to raise it with
+        check_workers(limit + 1, None, raise_with=None)
     assert check_workers(limit + 1, None, max_workers=limit + 1) == limit + 1
     assert check_workers(1000, "tcp://host:8786") == 1000  # remote workers are the cluster's business

@@ -229,6 +229,10 @@ def test_the_study_benchmark_command_refuses_bad_cases_before_it_prints_anything
     assert main(["bench", "study", "--cluster", "slurm"]) == 2
     captured = capsys.readouterr()
     assert captured.out == "" and "cluster must be one of ['local', 'command-line'], got 'slurm'" in captured.err
+    assert main(["bench", "study", "--workers", "1", "500"]) == 2  # bench has no --max-workers to suggest
+    captured = capsys.readouterr()
+    assert captured.out == "" and "--workers 500 is more than the limit of" in captured.err
+    assert "raise it" not in captured.err
 
 
 def test_the_study_benchmark_on_command_line_clusters_needs_dasks_tool(monkeypatch, capsys):

@@ -79,15 +79,22 @@ def impact_lines(solver: str, default: bool, result: dict[str, Any]) -> list[str
     """What ``bench impact`` prints for one solver path (:func:`hbexu.bench.impact.impact_benchmark`)."""
     from hbexu.bench.impact import SOLVE_PARTS
     from hbexu.contact.pairs import gap_path
+    from hbexu.exudyn_module import EXUDYN_MODULE_VARIABLE, loaded_exudyn_module
 
     m, best = result["median"], result["best"]
-    parts = ", ".join(f"{label} {m['exudyn_timers_s'][name]:.3f} s" for name, label in SOLVE_PARTS.items())
-    return [f"  {solver} ({'default' if default else f'--solver {solver}'}): solve {m['solve_s']:.3f} s, "
+    if m["exudyn_timers_s"]:
+        parts = ", ".join(f"{label} {m['exudyn_timers_s'][name]:.3f} s" for name, label in SOLVE_PARTS.items())
+    else:
+        parts = (f"Exudyn {m['exudyn_s']:.3f} s ({loaded_exudyn_module()} keeps no timers: "
+                 f"{EXUDYN_MODULE_VARIABLE}=checked times its parts on the slower module)")
+    rest = f", the rest {m['other_s']:.3f} s" if m["exudyn_timers_s"] else ""
+    return [f"  {solver} ({'default' if default else f'--solver {solver}'}) on {loaded_exudyn_module()}: solve "
+            f"{m['solve_s']:.3f} s, "
             f"{_count(m['steps_per_second'])} steps/s equivalent, {m['real_time_factor']:.2f} x real time "
             f"({_count(m['steps_taken'])} steps taken with the strike refinement, {_count(m['steps_taken_per_second'])} "
             f"steps/s); build {m['build_s']:.3f} s, post-processing {m['postprocess_s']:.3f} s",
             f"    where the solve goes: {parts}, Python between the step chunks (pair switching with the "
-            f"{gap_path()} gaps, energies, guards) {m['between_s']:.3f} s, the rest {m['other_s']:.3f} s; {_count(m['pair_objects'])} Exudyn pair "
+            f"{gap_path()} gaps, energies, guards) {m['between_s']:.3f} s{rest}; {_count(m['pair_objects'])} Exudyn pair "
             f"objects for {_count(m['pairs'])} pairs, {m['pairs_switched_on_mean']:.1f} switched on on average (each "
             "costs at every step, touching or not)",
             f"    best run: solve {best['solve_s']:.3f} s ({_count(best['steps_per_second'])} steps/s equivalent)"]

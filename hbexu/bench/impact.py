@@ -16,6 +16,7 @@ from typing import Any
 
 from hbexu.config import check_count
 from hbexu.errors import SolverFailure
+from hbexu.exudyn_module import exudyn_keeps_timers
 
 #: Exudyn's solver timers in the breakdown, with what they time in this case
 SOLVE_PARTS = {"ODE2RHS": "forces (joints, switched-on pairs)", "postNewton": "contact states",
@@ -23,7 +24,8 @@ SOLVE_PARTS = {"ODE2RHS": "forces (joints, switched-on pairs)", "postNewton": "c
 
 
 def impact_run(config: Any) -> dict[str, Any]:
-    """One timed run of a pedestrian-van case (build, solve with Exudyn's timers, post-processing)."""
+    """One timed run of a pedestrian-van case (build, solve with Exudyn's timers where its module keeps them:
+    ``exudyn_timers_s`` is empty on ``exudynCPPfast``, post-processing)."""
     import exudyn as exu
 
     from hbexu.scenarios.checks import physical_checks
@@ -48,7 +50,7 @@ def impact_run(config: Any) -> dict[str, Any]:
     channels, poses, zero = collect_channels(mbs, system)
     physical_checks(system, channels, poses, zero.simulation_time_s)
     timer = mbs.sys["dynamicSolver"].timer
-    timers = {name: float(getattr(timer, name)) for name in SOLVE_PARTS}
+    timers = {name: float(getattr(timer, name)) for name in SOLVE_PARTS} if exudyn_keeps_timers() else {}
     pairs = system.recorder.pairs
     release_system(mbs)
     impact_metrics(config, channels, zero)
@@ -60,7 +62,7 @@ def impact_run(config: Any) -> dict[str, Any]:
             "steps_nominal": nominal, "steps_taken": info.steps, "steps_per_second": nominal / solve_s,
             "steps_taken_per_second": info.steps / solve_s, "real_time_factor": info.end_time_s / solve_s,
             "simulated_s": info.end_time_s,
-            "between_s": info.between_time_s, "exudyn_timers_s": timers,
+            "between_s": info.between_time_s, "exudyn_s": solve_s - info.between_time_s, "exudyn_timers_s": timers,
             "other_s": solve_s - info.between_time_s - sum(timers.values()),
             "refined_time_s": system.recorder.refined_time_s, "pairs": pairs.count, "pair_objects": pairs.object_count,
             "pairs_switched_on_mean": pairs.mean_switched_on(info.end_time_s)}

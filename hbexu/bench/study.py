@@ -169,7 +169,7 @@ def check_study_benchmark(workers: Sequence[int], cases: int, end_time_s: float,
         dask_command()  # installed
     speed_study(cases, end_time_s)
     for count in workers:
-        check_workers(count, None)
+        check_workers(count, None, raise_with=None)  # the benchmark times the local limit at most
 
 
 def sweep_benchmark(workers: Sequence[int] = (1, 2), cases: int = 8, end_time_s: float = 0.3,
