@@ -53,8 +53,9 @@ def import_exudyn() -> None:
     program set ``sys.exudynFast`` itself (Exudyn's own switch).
 
     Exudyn prints which module it loaded; that line is kept off standard output (a command's output is its
-    results), and the module is recorded with the library versions instead. Asking for the fast module and
-    getting the other one (no AVX2) gives an :class:`hbexu.errors.HbexuWarning` with Exudyn's reason."""
+    results), and the module is recorded with the library versions instead. A processor without AVX2 gets
+    ``exudynCPP`` (the same results, slower); when ``$HBEXU_EXUDYN_MODULE`` itself asked for ``fast`` that is an
+    :class:`hbexu.errors.HbexuWarning` with Exudyn's reason (the default says nothing: the hardware decides)."""
     if "exudyn" in sys.modules or hasattr(sys, "exudynFast"):
         return
     choice = requested_exudyn_module()
@@ -63,7 +64,8 @@ def import_exudyn() -> None:
     with contextlib.redirect_stdout(said):
         import exudyn  # noqa: F401
     loaded = loaded_exudyn_module()
-    if loaded != EXUDYN_MODULES[choice]:
+    asked = os.environ.get(EXUDYN_MODULE_VARIABLE, "").strip().lower() == choice
+    if loaded != EXUDYN_MODULES[choice] and asked:
         warnings.warn(f"Exudyn's {EXUDYN_MODULES[choice]} was asked for ({EXUDYN_MODULE_VARIABLE}={choice}) but "
                       f"{loaded} was loaded: the same results, slower. Exudyn said: {said.getvalue().strip()}",
                       HbexuWarning, stacklevel=2)

@@ -71,10 +71,23 @@ def test_an_unknown_module_is_refused_with_what_is_allowed():
     assert set(EXUDYN_MODULES) == {"fast", "checked"}
 
 
-@pytest.mark.skipif(HAS_AVX2, reason="this processor has AVX2: the fast module loads")
-def test_without_avx2_the_fast_module_falls_back_with_a_warning():
-    completed = _python("import hbexu", "fast")  # -W error: the warning stops the process
-    assert completed.returncode != 0 and "exudynCPPfast was asked for" in completed.stderr
+# a processor without AVX2, as Exudyn's import sees it (it reads the flags from /proc/cpuinfo on Linux)
+NO_AVX2 = """
+import builtins, io
+_open = builtins.open
+builtins.open = lambda path, *a, **k: io.StringIO("flags : fpu sse2\\n") if path == "/proc/cpuinfo" else _open(path, *a, **k)
+"""
+
+
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="Exudyn reads the processor's flags from /proc/cpuinfo")
+def test_without_avx2_the_fast_module_falls_back_with_a_warning_when_asked_for():
+    completed = _python(NO_AVX2 + "import hbexu", "fast")  # -W error: the warning stops the process
+    assert completed.returncode != 0
+    assert "HbexuWarning: Exudyn's exudynCPPfast was asked for (HBEXU_EXUDYN_MODULE=fast) but exudynCPP was " \
+           "loaded: the same results, slower. Exudyn said: NOTE: exudyn fast version was requested but not loaded" \
+           in completed.stderr and "does not report AVX2" in completed.stderr
+    report = _report(None, before=NO_AVX2)  # the default: the hardware decides, without a warning
+    assert report["loaded"] == report["versions"]["exudyn_module"] == "exudynCPP"
 
 
 # the validation impact and the van's run to rest, the figures a user reads
