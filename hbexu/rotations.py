@@ -97,11 +97,3 @@ def matrix_to_rotation_vector(rotation: ArrayLike) -> NDArray[np.float64]:
     small = norm < 1e-8
     factor = np.where(small, 2.0 / np.where(small, q[:, 0], 1.0), angle / np.where(small, 1.0, norm))
     return (factor[:, None] * v).reshape(r.shape[:-2] + (3,))
-
-
-def halfway_rotation(first: ArrayLike, second: ArrayLike) -> NDArray[np.float64]:
-    """The rotation halfway between ``first`` and ``second`` (the mid-frame: ``first`` turned by half the
-    relative rotation ``first^T second`` about its axis); stacks (n, 3, 3) -> (n, 3, 3)."""
-    a = np.asarray(first, dtype=float)
-    relative = np.einsum("...ji,...jk->...ik", a, np.asarray(second, dtype=float))
-    return np.einsum("...ij,...jk->...ik", a, rotation_vector_to_matrix(0.5 * matrix_to_rotation_vector(relative)))

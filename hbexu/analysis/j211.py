@@ -22,6 +22,8 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from hbexu.rotation_stacks import rotate
+
 #: hbexu segment frame (x forward, y left, z up) to the SAE J211 frame (x forward, y right, z down)
 SEGMENT_TO_J211: NDArray[np.float64] = np.diag([1.0, -1.0, -1.0])
 SEGMENT_TO_J211.setflags(write=False)
@@ -29,9 +31,7 @@ SEGMENT_TO_J211.setflags(write=False)
 
 def to_j211(vectors_global: ArrayLike, rotations: ArrayLike) -> NDArray[np.float64]:
     """Global vectors (n, 3) in the J211 frame of a segment with rotations (n, 3, 3) (segment to global)."""
-    # R^T v first: einsum is three times slower with the three operands at once
-    local = np.einsum("nkj,nk->nj", np.asarray(rotations, dtype=float), np.asarray(vectors_global, dtype=float))
-    return local_to_j211(local)
+    return local_to_j211(rotate(rotations, vectors_global, transpose=True))  # R^T v, then the signs
 
 
 def local_to_j211(vectors_local: ArrayLike) -> NDArray[np.float64]:

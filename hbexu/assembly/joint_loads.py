@@ -7,7 +7,7 @@ against the Newton-Euler balance of a swinging segment, for each formulation and
 
 - a penalty joint, and a spherical joint's limit connector (``ObjectConnectorRigidBodySpringDamper``, intrinsic
   formulation): ``ForceLocal`` and ``TorqueLocal`` in the mid-frame of the two joint markers (the rotation
-  halfway between them, :func:`hbexu.rotations.halfway_rotation`); the child receives minus them;
+  halfway between them, :func:`hbexu.rotation_stacks.halfway`); the child receives minus them;
 - ``ObjectJointSpherical``: ``Force`` in global axes; the child receives minus it;
 - ``ObjectJointRevoluteZ``: ``ForceLocal`` in the parent's joint frame J0, the child receiving minus it;
   ``TorqueLocal`` ``(m0, m1, 0)`` holds the two constraint moments, which act on the child as the moment
@@ -41,7 +41,7 @@ from hbexu.connectors.limits import axis_resistance
 from hbexu.connectors.penalty import JointPenalty
 from hbexu.joints.exudyn_joints import REVOLUTE_MARKER_ROTATION
 from hbexu.joints.specs import JointSpec, RevoluteJointSpec
-from hbexu.rotations import halfway_rotation, matrix_to_rotation_vector, rotation_vector_to_matrix
+from hbexu.rotation_stacks import halfway, matrices, products, rotate, vectors
 
 #: how each kind of output becomes a load on the child: (Exudyn output, frame, force or moment)
 _OUTPUTS = {
@@ -139,17 +139,17 @@ def penalty_connector_outputs(spec: JointSpec, penalty: JointPenalty, parent: tu
     """
     def marker(state: tuple[np.ndarray, ...], offset: np.ndarray) -> tuple[np.ndarray, ...]:
         position, rotation, velocity, omega_local = state
-        arm = rotation @ offset
-        omega = np.einsum("nij,nj->ni", rotation, omega_local)
+        arm = rotate(rotation, offset)
+        omega = rotate(rotation, omega_local)
         return position + arm, rotation, velocity + np.cross(omega, arm), omega
 
     p0, a0, v0, w0 = marker(parent, np.asarray(spec.parent_position_m, dtype=float))
     p1, a1, v1, w1 = marker(child, np.asarray(spec.child_position_m, dtype=float))
-    phi = matrix_to_rotation_vector(a0.transpose(0, 2, 1) @ a1) if angle_rad is None else angle_rad
-    u = se3_displacement(phi, np.einsum("nji,nj->ni", a0, p1 - p0))
-    mid = a0 @ rotation_vector_to_matrix(0.5 * phi)
-    velocity = np.einsum("nji,nj->ni", mid, v1 - v0)
-    omega = np.einsum("nji,nj->ni", mid, w1 - w0)
+    phi = vectors(products(a0, a1, transpose_a=True)) if angle_rad is None else angle_rad
+    u = se3_displacement(phi, rotate(a0, p1 - p0, transpose=True))
+    mid = products(a0, matrices(0.5 * phi))
+    velocity = rotate(mid, v1 - v0, transpose=True)
+    omega = rotate(mid, w1 - w0, transpose=True)
     force = penalty.translational_stiffness_N_per_m * u + penalty.translational_damping_Ns_per_m * velocity
     limits = {limit.index: limit for limit in spec.limits}
     torque = np.column_stack([
@@ -233,10 +233,10 @@ def joint_load_on_child(sensors: JointLoadSensors | PenaltyJointLoad, stored: Ca
         mid, force, torque = penalty_connector_outputs(
             sensors.spec, sensors.penalty, motion(parent_position_m, parent_rotation, parent_sensor),
             motion(child_position_m, child_rotation, child_sensor), angle_rad)
-        return -np.einsum("nij,nj->ni", mid, force), -np.einsum("nij,nj->ni", mid, torque)
+        return -rotate(mid, force), -rotate(mid, torque)
     frames = {"parent": np.einsum("nij,jk->nik", parent_rotation, sensors.marker_rotation),
               "child": np.einsum("nij,jk->nik", child_rotation, sensors.marker_rotation)}
-    frames["mid"] = halfway_rotation(frames["parent"], frames["child"])
+    frames["mid"] = halfway(frames["parent"], frames["child"])
     count = len(parent_rotation)
     load = {"force": np.zeros((count, 3)), "moment": np.zeros((count, 3))}
     for kind, sensor in sensors.parts:
@@ -248,5 +248,5 @@ def joint_load_on_child(sensors: JointLoadSensors | PenaltyJointLoad, stored: Ca
             on_child = np.column_stack([-values[:, 1], values[:, 0], np.zeros(count)])
         else:
             on_child = -values
-        load[quantity] += on_child if frame == "global" else np.einsum("nij,nj->ni", frames[frame], on_child)
+        load[quantity] += on_child if frame == "global" else rotate(frames[frame], on_child)
     return load["force"], load["moment"]

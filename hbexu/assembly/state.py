@@ -9,6 +9,7 @@ import numpy as np
 from hbexu.assembly.model import HumanModel
 from hbexu.bodies.pose import SegmentPose
 from hbexu.kinematics import body_height_range_m
+from hbexu.rotation_stacks import matrices
 from hbexu.rotations import euler_parameters_to_matrix, matrix_to_rotation_vector, rotation_vector_to_matrix
 
 CONFIGURATIONS = ("initial", "current")
@@ -115,9 +116,9 @@ class NodeStates:
 
 def rigid_node_poses(coordinates: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Positions (n, 3) and rotation matrices (n, 3, 3) of rigid-body nodes from their total coordinates
-    (reference + Exudyn's coordinates), (n, 6) for rotation-vector Lie-group nodes, (n, 7) for Euler-parameter
-    nodes (normalised here)."""
+    (reference + Exudyn's coordinates) over a finished run, (n, 6) for rotation-vector Lie-group nodes
+    (:func:`hbexu.rotation_stacks.matrices`), (n, 7) for Euler-parameter nodes (normalised here)."""
     q = np.asarray(coordinates, dtype=float)
     if q.shape[1] == 6:
-        return q[:, :3], rotation_vector_to_matrix(q[:, 3:])
+        return q[:, :3], matrices(q[:, 3:])
     return q[:, :3], euler_parameters_to_matrix(q[:, 3:])

@@ -13,6 +13,10 @@
  * It takes plain C-contiguous float64 / int64 buffers (numpy arrays), so it needs neither numpy's headers
  * nor Python objects inside the loops; the pairs' tables, which do not change during a run, are checked and
  * copied once (tables()), so that a call between two chunks (gaps()) checks only the state and the output. The numpy path stays the reference the tests compare this with.
+ *
+ * The same extension holds the post-processing's rotation stacks (rotation_matrices, rotation_vectors, products,
+ * rotate:
+ * hbexu.rotation_stacks), which numpy works out in some twenty passes over each record.
  */
 #define PY_SSIZE_T_CLEAN
 #include <Python.h>
@@ -359,6 +363,179 @@ done:
     return result;
 }
 
+/* Rotation stacks of a whole record (hbexu.rotation_stacks, the post-processing's 10^4-10^5 samples per segment),
+ * with the formulas and the order of operations of hbexu.rotations; the two agree to rounding (libm's sines and
+ * numpy's differ in the last bit). */
+
+/* rotation vector (axis times angle, |angle| <= pi) of a row-major 3 x 3 rotation matrix: Shepperd's method as
+ * in hbexu.rotations.matrix_to_rotation_vector (the largest quaternion component first, w >= 0) */
+static void rotation_vector(const double *m, double *out) {
+    double d0 = m[0], d1 = m[4], d2 = m[8];
+    double trace = d0 + d1 + d2;
+    double big[4] = {1.0 + trace, 1.0 + d0 - d1 - d2, 1.0 - d0 + d1 - d2, 1.0 - d0 - d1 + d2};
+    double wx = m[7] - m[5], wy = m[2] - m[6], wz = m[3] - m[1];
+    double xy = m[1] + m[3], xz = m[2] + m[6], yz = m[5] + m[7];
+    const double products[4][4] = {{big[0], wx, wy, wz}, {wx, big[1], xy, xz}, {wy, xy, big[2], yz},
+                                   {wz, xz, yz, big[3]}};
+    int k = 0; /* numpy's argmax of (trace, d0, d1, d2): the first of equal largest */
+    double largest = trace;
+    if (d0 > largest) { k = 1; largest = d0; }
+    if (d1 > largest) { k = 2; largest = d1; }
+    if (d2 > largest) k = 3;
+    double s = 2.0 * sqrt(big[k]), q[4];
+    for (int j = 0; j < 4; j++) q[j] = j == k ? 0.25 * s : products[k][j] / s;
+    if (q[0] < 0)
+        for (int j = 0; j < 4; j++) q[j] = -q[j];
+    double norm = sqrt(q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
+    double factor = norm < 1e-8 ? 2.0 / q[0] : 2.0 * atan2(norm, q[0]) / norm;
+    for (int j = 0; j < 3; j++) out[j] = factor * q[j + 1];
+}
+
+/* the stack's item count (items of `per` numbers each) or -1 with the error set */
+static Py_ssize_t stack_count(const Buffer *buffer, Py_ssize_t per, const char *function, const char *name) {
+    if (count(buffer) % per) {
+        PyErr_Format(PyExc_ValueError, "%s: %s has %zd numbers, not a multiple of %zd", function, name,
+                     count(buffer), per);
+        return -1;
+    }
+    return count(buffer) / per;
+}
+
+/* one stack in (`in_per` numbers an item), one out (`out_per`), the same item count */
+static int in_and_out(PyObject *args, const char *format, Buffer *b, Py_ssize_t in_per, Py_ssize_t out_per,
+                      const char *function, Py_ssize_t *n) {
+    PyObject *in_object, *out_object;
+    if (!PyArg_ParseTuple(args, format, &in_object, &out_object)) return -1;
+    if (get_buffer(in_object, &b[0], FLOAT64, 0, function, "the input") < 0 ||
+        get_buffer(out_object, &b[1], FLOAT64, 1, function, "out") < 0)
+        return -1;
+    *n = stack_count(&b[0], in_per, function, "the input");
+    if (*n < 0) return -1;
+    if (stack_count(&b[1], out_per, function, "out") != *n) {
+        if (!PyErr_Occurred())
+            PyErr_Format(PyExc_ValueError, "%s: out has room for %zd items, the input has %zd", function,
+                         count(&b[1]) / out_per, *n);
+        return -1;
+    }
+    return 0;
+}
+
+static PyObject *rotation_matrices(PyObject *self, PyObject *args) {
+    (void)self;
+    Buffer b[2];
+    memset(b, 0, sizeof b);
+    Py_ssize_t n;
+    PyObject *result = NULL;
+    if (in_and_out(args, "OO:rotation_matrices", b, 3, 9, "rotation_matrices", &n) == 0) {
+        const double *v = b[0].view.buf;
+        double *m = b[1].view.buf;
+        for (Py_ssize_t i = 0; i < n; i++) rotation_matrix(v + 3 * i, m + 9 * i);
+        result = Py_NewRef(Py_None);
+    }
+    release(b, 2);
+    return result;
+}
+
+static PyObject *rotation_vectors(PyObject *self, PyObject *args) {
+    (void)self;
+    Buffer b[2];
+    memset(b, 0, sizeof b);
+    Py_ssize_t n;
+    PyObject *result = NULL;
+    if (in_and_out(args, "OO:rotation_vectors", b, 9, 3, "rotation_vectors", &n) == 0) {
+        const double *m = b[0].view.buf;
+        double *v = b[1].view.buf;
+        for (Py_ssize_t i = 0; i < n; i++) rotation_vector(m + 9 * i, v + 3 * i);
+        result = Py_NewRef(Py_None);
+    }
+    release(b, 2);
+    return result;
+}
+
+/* out = A^T B (transpose_a) or A B for stacks of row-major 3 x 3 matrices, each sum in the order j = 0, 1, 2 */
+static PyObject *products(PyObject *self, PyObject *args) {
+    (void)self;
+    PyObject *objects[3];
+    int transpose_a;
+    if (!PyArg_ParseTuple(args, "OOpO:products", &objects[0], &objects[1], &transpose_a, &objects[2])) return NULL;
+    static const char *names[3] = {"a", "b", "out"};
+    Buffer b[3];
+    memset(b, 0, sizeof b);
+    PyObject *result = NULL;
+    for (int i = 0; i < 3; i++)
+        if (get_buffer(objects[i], &b[i], FLOAT64, i == 2, "products", names[i]) < 0) goto done;
+    Py_ssize_t n = stack_count(&b[0], 9, "products", "a");
+    if (n < 0) goto done;
+    for (int i = 1; i < 3; i++)
+        if (count(&b[i]) != 9 * n) {
+            PyErr_Format(PyExc_ValueError, "products: %s has %zd numbers, a %zd", names[i], count(&b[i]), 9 * n);
+            goto done;
+        }
+    const double *a = b[0].view.buf, *c = b[1].view.buf;
+    double *out = b[2].view.buf;
+    if (out == a || out == c) {
+        PyErr_SetString(PyExc_ValueError, "products: out must not be one of the factors");
+        goto done;
+    }
+    for (Py_ssize_t item = 0; item < n; item++) {
+        const double *x = a + 9 * item, *y = c + 9 * item;
+        double *z = out + 9 * item;
+        for (int i = 0; i < 3; i++)
+            for (int k = 0; k < 3; k++) {
+                double sum = 0.0;
+                for (int j = 0; j < 3; j++) sum += (transpose_a ? x[3 * j + i] : x[3 * i + j]) * y[3 * j + k];
+                z[3 * i + k] = sum;
+            }
+    }
+    result = Py_NewRef(Py_None);
+done:
+    release(b, 3);
+    return result;
+}
+
+/* out = R^T v (transpose) or R v for a stack of row-major 3 x 3 matrices and one vector each (or one vector for
+ * all: 3 numbers), each sum in the order j = 0, 1, 2 */
+static PyObject *rotate(PyObject *self, PyObject *args) {
+    (void)self;
+    PyObject *objects[3];
+    int transpose;
+    if (!PyArg_ParseTuple(args, "OOpO:rotate", &objects[0], &objects[1], &transpose, &objects[2])) return NULL;
+    static const char *names[3] = {"matrices", "vectors", "out"};
+    Buffer b[3];
+    memset(b, 0, sizeof b);
+    PyObject *result = NULL;
+    for (int i = 0; i < 3; i++)
+        if (get_buffer(objects[i], &b[i], FLOAT64, i == 2, "rotate", names[i]) < 0) goto done;
+    Py_ssize_t n = stack_count(&b[0], 9, "rotate", "matrices");
+    if (n < 0) goto done;
+    for (int i = 1; i < 3; i++)
+        if (count(&b[i]) != 3 * n && !(i == 1 && count(&b[i]) == 3)) {
+            PyErr_Format(PyExc_ValueError, "rotate: %s has %zd numbers, the %zd matrices need %zd%s", names[i],
+                         count(&b[i]), n, 3 * n, i == 1 ? " (or 3: one for all)" : "");
+            goto done;
+        }
+    Py_ssize_t step = count(&b[1]) == 3 * n ? 3 : 0;
+    const double *m = b[0].view.buf, *v = b[1].view.buf;
+    double *out = b[2].view.buf;
+    if (out == v) {
+        PyErr_SetString(PyExc_ValueError, "rotate: out must not be the vectors");
+        goto done;
+    }
+    for (Py_ssize_t item = 0; item < n; item++) {
+        const double *r = m + 9 * item, *x = v + step * item;
+        double *y = out + 3 * item;
+        for (int i = 0; i < 3; i++) {
+            double sum = 0.0;
+            for (int j = 0; j < 3; j++) sum += (transpose ? r[3 * j + i] : r[3 * i + j]) * x[j];
+            y[i] = sum;
+        }
+    }
+    result = Py_NewRef(Py_None);
+done:
+    release(b, 3);
+    return result;
+}
+
 static PyMethodDef METHODS[] = {
     {"tables", tables, METH_VARARGS,
      "tables(nodes, sphere_rows, local, body_rows, triangle_start, normals, plane_offsets, outward, edge_offsets, "
@@ -369,10 +546,19 @@ static PyMethodDef METHODS[] = {
      "speed, nearest gap not wanted, wanted differs from active); wanted is written"},
     {"striking", striking, METH_VARARGS,
      "striking(active, closing, gaps, frequency, speed, within) -> the highest frequency of the striking pairs"},
+    {"rotation_matrices", rotation_matrices, METH_VARARGS,
+     "rotation_matrices(vectors, out): the rotation matrix of each rotation vector into out (n x 9 numbers)"},
+    {"rotation_vectors", rotation_vectors, METH_VARARGS,
+     "rotation_vectors(matrices, out): the rotation vector of each rotation matrix into out (n x 3 numbers)"},
+    {"products", products, METH_VARARGS,
+     "products(a, b, transpose_a, out): A^T B (transpose_a) or A B of each pair of 3 x 3 matrices into out"},
+    {"rotate", rotate, METH_VARARGS,
+     "rotate(matrices, vectors, transpose, out): R^T v (transpose) or R v of each matrix and its vector into out"},
     {NULL, NULL, 0, NULL}};
 
 static struct PyModuleDef MODULE = {PyModuleDef_HEAD_INIT, "_gapkernel",
-                                    "The pair gaps' compiled path (see hbexu.contact.pairs).", -1, METHODS,
+                                    "The pair gaps' compiled path (see hbexu.contact.pairs) and the rotation "
+                                    "stacks' (see hbexu.rotation_stacks).", -1, METHODS,
                                     NULL, NULL, NULL, NULL};
 
 PyMODINIT_FUNC PyInit__gapkernel(void) {

@@ -15,7 +15,7 @@ from hbexu.assembly.state import rigid_node_poses
 from hbexu.contact.spheres import contact_spheres
 from hbexu.data import data_text
 from hbexu.errors import SolverFailure
-from hbexu.rotations import matrix_to_rotation_vector
+from hbexu.rotation_stacks import products, rotate, vectors
 from hbexu.scenarios.outputs import ACCELEROMETERS, LOAD_CELLS, channel_metadata
 from hbexu.scenarios.pedestrian_van import (ImpactConfig, ImpactSystem, build_pedestrian_van, calibration_record,
                                             calibration_table)
@@ -115,19 +115,19 @@ def collect_channels(mbs: Any, system: ImpactSystem) -> tuple[dict[str, Channel]
     for segment in ACCELEROMETERS:
         global_acceleration = values(f"{segment}_acceleration")
         add(f"{segment}_acceleration_global", "m/s^2", global_acceleration)
-        local = np.einsum("nji,nj->ni", rotations[segment], global_acceleration)
+        local = rotate(rotations[segment], global_acceleration, transpose=True)
         add(f"{segment}_acceleration_j211", "m/s^2", local_to_j211(local))
         add(f"{segment}_accelerometer_j211", "m/s^2", accelerometer_j211(global_acceleration, gravity, rotations[segment]))
         add(f"{segment}_position_relative_to_vehicle", "m", positions[segment] - van_position)
     head_omega = values("head_angular_velocity_local")
-    add("head_angular_velocity_global", "rad/s", np.einsum("nij,nj->ni", rotations["head"], head_omega))
+    add("head_angular_velocity_global", "rad/s", rotate(rotations["head"], head_omega))
     add("head_angular_velocity_j211", "rad/s", local_to_j211(head_omega))
     head_velocity = np.gradient(channels["head_position_relative_to_vehicle"].values, time_s, axis=0) if count > 1 \
         else np.zeros((count, 3))
     add("head_velocity_relative_to_vehicle", "m/s", head_velocity)
 
     # joint angles: the rotation vector of each child relative to its parent (the penalty loads need them too)
-    angles = {name: matrix_to_rotation_vector(rotations[joint.parent].transpose(0, 2, 1) @ rotations[joint.child])
+    angles = {name: vectors(products(rotations[joint.parent], rotations[joint.child], transpose_a=True))
               for name, joint in subject.joints.items()}
     on_child = {}
     for cell in LOAD_CELLS:
@@ -162,7 +162,7 @@ def collect_channels(mbs: Any, system: ImpactSystem) -> tuple[dict[str, Channel]
 
     head_sphere = contact_spheres(subject)["head"][0].centre_m
     add("head_sphere_relative_to_vehicle", "m", channels["head_position_relative_to_vehicle"].values +
-        np.einsum("nij,j->ni", rotations["head"], head_sphere))
+        rotate(rotations["head"], head_sphere))
     for name in subject.joints:
         add(f"{name}_angle", "rad", angles[name])
 
