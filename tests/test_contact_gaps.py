@@ -273,3 +273,37 @@ def test_an_impact_runs_the_same_with_either_gap_path(monkeypatch):
         else:
             np.testing.assert_array_equal(channel.values, numpy_run.channels[name].values, err_msg=name)
     assert compiled_run.metrics["head_acceleration_peak_cfc1000_g"] > 100  # the head has struck the van
+
+
+@compiled
+def test_the_compiled_energies_equal_numpys_to_rounding():
+    """The body's energies and speeds between two chunks (StepRecorder.energies_J), compiled against numpy, in
+    random states: moved, turned by up to 3 rad, with random velocities and spins."""
+    import exudyn as exu
+
+    from hbexu.scenarios.pedestrian_van import ImpactConfig, build_pedestrian_van
+
+    container = exu.SystemContainer()
+    mbs = container.AddSystem()
+    recorder = build_pedestrian_van(mbs, ImpactConfig()).recorder
+    mbs.Assemble()
+    rng = np.random.default_rng(11)
+    for _ in range(20):
+        _set_state(mbs, recorder.pairs, rng, 3.0)
+        mbs.systemData.SetODE2Coordinates_t(rng.normal(scale=5.0, size=mbs.systemData.ODE2Size()).tolist())
+        compiled_values = recorder.energies_J(mbs)
+        np.testing.assert_allclose(compiled_values, recorder.energies_numpy(), rtol=1e-14)
+        assert compiled_values[0] > 0 and compiled_values[2] >= compiled_values[3] > 0
+    mbs.Reset()
+
+
+@compiled
+def test_the_compiled_energies_refuse_what_they_cannot_use():
+    kernel = gap_kernel()
+    q, rows = np.zeros((3, 6)), np.array([0, 2], dtype=np.int64)
+    with pytest.raises(IndexError, match="energies: row 3 of 3 nodes"):
+        kernel.energies(q, q, np.array([0, 3], dtype=np.int64), np.ones(2), np.zeros((2, 3, 3)), 9.81)
+    with pytest.raises(ValueError, match=r"energies: q_t has 12 numbers, q 18; mass 1 and inertia 2 for 2 rows"):
+        kernel.energies(q, np.zeros((2, 6)), rows, np.ones(1), np.zeros((2, 3, 3)), 9.81)
+    with pytest.raises(TypeError, match="energies: rows must be a int64 array"):
+        kernel.energies(q, q, rows.astype(np.int32), np.ones(2), np.zeros((2, 3, 3)), 9.81)

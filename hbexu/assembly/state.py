@@ -93,6 +93,8 @@ class NodeStates:
         #: each node's total coordinates (reference + current), (n, 6) or (n, 7)
         self.total_coordinates = q
         q_t = np.asarray(self._mbs.systemData.GetODE2Coordinates_t())[self._columns]
+        #: each node's velocity coordinates, (n, 6) or (n, 7)
+        self.velocities_and_rates = q_t
         self.velocities_m_s = q_t[:, :3]
         if self._size == 6:
             # the rotation matrices on first use: the compiled pair gaps make their own

@@ -536,6 +536,58 @@ done:
     return result;
 }
 
+/* The body's kinetic and potential energy (J), its fastest segment CG speed and its whole-body CG speed (m/s)
+ * from rotation-vector nodes' total coordinates q and velocities q_t (n x 6: position, rotation vector; velocity,
+ * angular velocity in the node frame): hbexu.scenarios.recorder.StepRecorder.energies_J between two chunks,
+ * where numpy needs a dozen small calls (about 25 us). rows: the body's nodes, with mass and inertia each. */
+static PyObject *energies(PyObject *self, PyObject *args) {
+    (void)self;
+    PyObject *objects[5];
+    double g;
+    if (!PyArg_ParseTuple(args, "OOOOOd:energies", &objects[0], &objects[1], &objects[2], &objects[3], &objects[4],
+                          &g))
+        return NULL;
+    enum { Q, Q_T, ROWS, MASS, INERTIA, N };
+    static const char *names[N] = {"q", "q_t", "rows", "mass", "inertia"};
+    static const int kinds[N] = {FLOAT64, FLOAT64, INT64, FLOAT64, FLOAT64};
+    Buffer b[N];
+    memset(b, 0, sizeof b);
+    PyObject *result = NULL;
+    for (int i = 0; i < N; i++)
+        if (get_buffer(objects[i], &b[i], kinds[i], 0, "energies", names[i]) < 0) goto done;
+    Py_ssize_t nodes = stack_count(&b[Q], 6, "energies", "q"), k = count(&b[ROWS]);
+    if (nodes < 0) goto done;
+    if (count(&b[Q_T]) != 6 * nodes || count(&b[MASS]) != k || count(&b[INERTIA]) != 9 * k || k == 0) {
+        PyErr_Format(PyExc_ValueError, "energies: q_t has %zd numbers, q %zd; mass %zd and inertia %zd for %zd rows "
+                     "(at least one)", count(&b[Q_T]), 6 * nodes, count(&b[MASS]), count(&b[INERTIA]) / 9, k);
+        goto done;
+    }
+    const double *q = b[Q].view.buf, *q_t = b[Q_T].view.buf, *mass = b[MASS].view.buf,
+                 *inertia = b[INERTIA].view.buf;
+    const int64_t *rows = b[ROWS].view.buf;
+    double translation = 0.0, spin = 0.0, height = 0.0, fastest = 0.0, total = 0.0, momentum[3] = {0.0, 0.0, 0.0};
+    for (Py_ssize_t i = 0; i < k; i++) {
+        if (rows[i] < 0 || rows[i] >= nodes) {
+            PyErr_Format(PyExc_IndexError, "energies: row %lld of %zd nodes", (long long)rows[i], nodes);
+            goto done;
+        }
+        const double *v = q_t + 6 * rows[i], *w = v + 3, *inertia_i = inertia + 9 * i;
+        double speed2 = v[0] * v[0] + v[1] * v[1] + v[2] * v[2];
+        translation += mass[i] * speed2;
+        for (int r = 0; r < 3; r++)
+            spin += w[r] * (inertia_i[3 * r] * w[0] + inertia_i[3 * r + 1] * w[1] + inertia_i[3 * r + 2] * w[2]);
+        height += mass[i] * q[6 * rows[i] + 2];
+        if (speed2 > fastest) fastest = speed2;
+        for (int r = 0; r < 3; r++) momentum[r] += mass[i] * v[r];
+        total += mass[i];
+    }
+    double body = sqrt(momentum[0] * momentum[0] + momentum[1] * momentum[1] + momentum[2] * momentum[2]) / total;
+    result = Py_BuildValue("dddd", 0.5 * (translation + spin), g * height, sqrt(fastest), body);
+done:
+    release(b, N);
+    return result;
+}
+
 static PyMethodDef METHODS[] = {
     {"tables", tables, METH_VARARGS,
      "tables(nodes, sphere_rows, local, body_rows, triangle_start, normals, plane_offsets, outward, edge_offsets, "
@@ -552,6 +604,8 @@ static PyMethodDef METHODS[] = {
      "rotation_vectors(matrices, out): the rotation vector of each rotation matrix into out (n x 3 numbers)"},
     {"products", products, METH_VARARGS,
      "products(a, b, transpose_a, out): A^T B (transpose_a) or A B of each pair of 3 x 3 matrices into out"},
+    {"energies", energies, METH_VARARGS,
+     "energies(q, q_t, rows, mass, inertia, g) -> (kinetic J, potential J, fastest CG speed, body CG speed m/s)"},
     {"rotate", rotate, METH_VARARGS,
      "rotate(matrices, vectors, transpose, out): R^T v (transpose) or R v of each matrix and its vector into out"},
     {NULL, NULL, 0, NULL}};

@@ -17,6 +17,9 @@ from hbexu.connectors.hold import release
 from hbexu.contact.pairs import PairContacts
 from hbexu.scenarios.checks import ENERGY_TOLERANCE_J, ENERGY_TOLERANCE_RELATIVE
 from hbexu.scenarios.to_rest import RestWatch
+from hbexu.versions import gap_kernel
+
+_kernel = gap_kernel()
 
 #: time-step refinement during strikes (see StepRecorder.step_divisor). 12 steps per radian of the stiffest
 #: striking contact (75 per period; velocity Verlet's phase error (w h)^2 / 24 is then 0.03 %): the validation
@@ -121,12 +124,21 @@ class StepRecorder:
 
     def energies_J(self, mbs: Any) -> tuple[float, float, float, float]:
         """Kinetic and potential energy of the body now (J), its fastest segment CG speed and its whole-body CG
-        speed (m/s)."""
+        speed (m/s): one compiled call for rotation-vector nodes where the extension is built (the same to
+        rounding: tested), numpy otherwise (:meth:`energies_numpy`)."""
         states = self.pairs.states
         states.read()
         rows = self._rows if self._rows is not None else \
-            np.array([states.index(node) for node in self._nodes.values()])
+            np.array([states.index(node) for node in self._nodes.values()], dtype=np.int64)
         self._rows = rows
+        if _kernel is not None and states.total_coordinates.shape[1] == 6:
+            return _kernel.energies(states.total_coordinates, states.velocities_and_rates, rows, self._mass,
+                                    self._inertia, self._g)
+        return self.energies_numpy()
+
+    def energies_numpy(self) -> tuple[float, float, float, float]:
+        """:meth:`energies_J` in numpy, at the state last read."""
+        states, rows = self.pairs.states, self._rows
         velocity = np.take(states.velocities_m_s, rows, axis=0)
         omega = np.take(states.angular_velocities_local_rad_s, rows, axis=0)
         speed2 = np.einsum("ij,ij->i", velocity, velocity)
