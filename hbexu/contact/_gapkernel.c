@@ -401,71 +401,65 @@ static Py_ssize_t stack_count(const Buffer *buffer, Py_ssize_t per, const char *
     return count(buffer) / per;
 }
 
-/* one stack in (`in_per` numbers an item), one out (`out_per`), the same item count */
-static int in_and_out(PyObject *args, const char *format, Buffer *b, Py_ssize_t in_per, Py_ssize_t out_per,
-                      const char *function, Py_ssize_t *n) {
-    PyObject *in_object, *out_object;
-    if (!PyArg_ParseTuple(args, format, &in_object, &out_object)) return -1;
+/* one stack in (`in_per` numbers an item), one out (`out_per`), the same item count: `item` applied to each */
+static PyObject *map_stack(PyObject *args, const char *format, const char *function, Py_ssize_t in_per,
+                           Py_ssize_t out_per, void (*item)(const double *, double *)) {
+    PyObject *in_object, *out_object, *result = NULL;
+    Buffer b[2];
+    memset(b, 0, sizeof b);
+    if (!PyArg_ParseTuple(args, format, &in_object, &out_object)) return NULL;
     if (get_buffer(in_object, &b[0], FLOAT64, 0, function, "the input") < 0 ||
         get_buffer(out_object, &b[1], FLOAT64, 1, function, "out") < 0)
-        return -1;
-    *n = stack_count(&b[0], in_per, function, "the input");
-    if (*n < 0) return -1;
-    if (stack_count(&b[1], out_per, function, "out") != *n) {
+        goto done;
+    Py_ssize_t n = stack_count(&b[0], in_per, function, "the input");
+    if (n < 0) goto done;
+    if (stack_count(&b[1], out_per, function, "out") != n) {
         if (!PyErr_Occurred())
             PyErr_Format(PyExc_ValueError, "%s: out has room for %zd items, the input has %zd", function,
-                         count(&b[1]) / out_per, *n);
-        return -1;
+                         count(&b[1]) / out_per, n);
+        goto done;
     }
-    return 0;
+    const double *in = b[0].view.buf;
+    double *out = b[1].view.buf;
+    for (Py_ssize_t i = 0; i < n; i++) item(in + in_per * i, out + out_per * i);
+    result = Py_NewRef(Py_None);
+done:
+    release(b, 2);
+    return result;
 }
 
 static PyObject *rotation_matrices(PyObject *self, PyObject *args) {
     (void)self;
-    Buffer b[2];
-    memset(b, 0, sizeof b);
-    Py_ssize_t n;
-    PyObject *result = NULL;
-    if (in_and_out(args, "OO:rotation_matrices", b, 3, 9, "rotation_matrices", &n) == 0) {
-        const double *v = b[0].view.buf;
-        double *m = b[1].view.buf;
-        for (Py_ssize_t i = 0; i < n; i++) rotation_matrix(v + 3 * i, m + 9 * i);
-        result = Py_NewRef(Py_None);
-    }
-    release(b, 2);
-    return result;
+    return map_stack(args, "OO:rotation_matrices", "rotation_matrices", 3, 9, rotation_matrix);
 }
 
 static PyObject *rotation_vectors(PyObject *self, PyObject *args) {
     (void)self;
-    Buffer b[2];
-    memset(b, 0, sizeof b);
-    Py_ssize_t n;
-    PyObject *result = NULL;
-    if (in_and_out(args, "OO:rotation_vectors", b, 9, 3, "rotation_vectors", &n) == 0) {
-        const double *m = b[0].view.buf;
-        double *v = b[1].view.buf;
-        for (Py_ssize_t i = 0; i < n; i++) rotation_vector(m + 9 * i, v + 3 * i);
-        result = Py_NewRef(Py_None);
-    }
-    release(b, 2);
-    return result;
+    return map_stack(args, "OO:rotation_vectors", "rotation_vectors", 9, 3, rotation_vector);
+}
+
+/* (matrices, second, flag, out): the three buffers (out writable) and the item count of the first, a stack of
+ * 3 x 3 matrices */
+static int matrices_and_out(PyObject *args, const char *format, const char *function, const char *const names[3],
+                            Buffer *b, int *flag, Py_ssize_t *n) {
+    PyObject *objects[3];
+    if (!PyArg_ParseTuple(args, format, &objects[0], &objects[1], flag, &objects[2])) return -1;
+    for (int i = 0; i < 3; i++)
+        if (get_buffer(objects[i], &b[i], FLOAT64, i == 2, function, names[i]) < 0) return -1;
+    *n = stack_count(&b[0], 9, function, names[0]);
+    return *n < 0 ? -1 : 0;
 }
 
 /* out = A^T B (transpose_a) or A B for stacks of row-major 3 x 3 matrices, each sum in the order j = 0, 1, 2 */
 static PyObject *products(PyObject *self, PyObject *args) {
     (void)self;
-    PyObject *objects[3];
-    int transpose_a;
-    if (!PyArg_ParseTuple(args, "OOpO:products", &objects[0], &objects[1], &transpose_a, &objects[2])) return NULL;
-    static const char *names[3] = {"a", "b", "out"};
+    static const char *const names[3] = {"a", "b", "out"};
     Buffer b[3];
     memset(b, 0, sizeof b);
     PyObject *result = NULL;
-    for (int i = 0; i < 3; i++)
-        if (get_buffer(objects[i], &b[i], FLOAT64, i == 2, "products", names[i]) < 0) goto done;
-    Py_ssize_t n = stack_count(&b[0], 9, "products", "a");
-    if (n < 0) goto done;
+    int transpose_a;
+    Py_ssize_t n;
+    if (matrices_and_out(args, "OOpO:products", "products", names, b, &transpose_a, &n) < 0) goto done;
     for (int i = 1; i < 3; i++)
         if (count(&b[i]) != 9 * n) {
             PyErr_Format(PyExc_ValueError, "products: %s has %zd numbers, a %zd", names[i], count(&b[i]), 9 * n);
@@ -497,17 +491,13 @@ done:
  * all: 3 numbers), each sum in the order j = 0, 1, 2 */
 static PyObject *rotate(PyObject *self, PyObject *args) {
     (void)self;
-    PyObject *objects[3];
-    int transpose;
-    if (!PyArg_ParseTuple(args, "OOpO:rotate", &objects[0], &objects[1], &transpose, &objects[2])) return NULL;
-    static const char *names[3] = {"matrices", "vectors", "out"};
+    static const char *const names[3] = {"matrices", "vectors", "out"};
     Buffer b[3];
     memset(b, 0, sizeof b);
     PyObject *result = NULL;
-    for (int i = 0; i < 3; i++)
-        if (get_buffer(objects[i], &b[i], FLOAT64, i == 2, "rotate", names[i]) < 0) goto done;
-    Py_ssize_t n = stack_count(&b[0], 9, "rotate", "matrices");
-    if (n < 0) goto done;
+    int transpose;
+    Py_ssize_t n;
+    if (matrices_and_out(args, "OOpO:rotate", "rotate", names, b, &transpose, &n) < 0) goto done;
     for (int i = 1; i < 3; i++)
         if (count(&b[i]) != 3 * n && !(i == 1 && count(&b[i]) == 3)) {
             PyErr_Format(PyExc_ValueError, "rotate: %s has %zd numbers, the %zd matrices need %zd%s", names[i],
