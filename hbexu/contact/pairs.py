@@ -54,8 +54,9 @@ def gap_path() -> str:
 GAP_KERNEL = gap_path()
 #: what a run says once per process when the extension is not installed (it is not an error: the same physics)
 NUMPY_PATH_WARNING = ("the pair gaps' compiled extension is not installed (no C compiler when hbexu was installed): "
-                      "they are worked out in numpy, the same to a few units in the last place but slower (the "
-                      "Python between the step chunks about 1.6 x as long); reinstall with gcc present (bash "
+                      "they, the body's energies and the post-processing's rotations are worked out in numpy, the "
+                      "same to a few units in the last place but slower (the Python between the step chunks about "
+                      "2.6 x as long, the post-processing 1.6 x); reinstall with gcc present (bash "
                       "scripts/setup.sh installs it) for the compiled path")
 
 
