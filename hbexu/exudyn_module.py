@@ -2,8 +2,9 @@
 
 Exudyn's wheel ships ``exudynCPP``, built for the baseline x86-64 instruction set with range checks, and
 ``exudynCPPfast``, built for AVX2 without range checks (and without Exudyn's timers). The two round
-differently: the validation impact's results agree to about 1e-12, a run to rest's throw distance to
-micrometres (the README's performance section). The fast one solves sooner, so hbexu asks for it unless
+differently: the validation impact's results agree to about 1e-12 and the van's run to rest's throw distance to
+micrometres, while a run to rest with a late tumble amplifies the rounding to centimetres (the README's set-up
+section). The fast one solves sooner, so hbexu asks for it unless
 ``$HBEXU_EXUDYN_MODULE`` says ``checked``. Exudyn itself falls back to
 ``exudynCPP`` on a processor without AVX2. A program that imported Exudyn before hbexu keeps the module it
 has (Exudyn cannot load the other one into the same process).
