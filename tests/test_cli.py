@@ -106,8 +106,13 @@ def test_impact_benchmark_prints_each_solver_path_and_where_the_solve_goes(capsy
     assert main(IMPACT_BENCHMARK) == 0
     module = loaded_exudyn_module()
     parts = ("forces", "contact states", "sensors", "integration", "mass matrix", "the rest") if exudyn_keeps_timers() \
-        else (f"({module} keeps no timers: HBEXU_EXUDYN_MODULE=checked times its parts",)
+        else (f"({module} keeps no timers: HBEXU_EXUDYN_MODULE=checked, or bench impact --exudyn-module checked, "
+              "times its parts",)
     _prints_both_paths(capsys.readouterr().out, module, parts)
+
+
+CHECKED_PARTS = ("forces (joints, switched-on pairs)", "contact states", "sensors", "integration", "mass matrix",
+                 "the rest")
 
 
 def test_impact_benchmark_on_the_checked_module_times_exudyn_s_parts():
@@ -115,8 +120,28 @@ def test_impact_benchmark_on_the_checked_module_times_exudyn_s_parts():
     completed = subprocess.run([sys.executable, "-m", "hbexu", *IMPACT_BENCHMARK], capture_output=True, text=True,
                                env=environment, timeout=600)
     assert completed.returncode == 0, completed.stderr
-    _prints_both_paths(completed.stdout, "exudynCPP", ("forces (joints, switched-on pairs)", "contact states",
-                                                       "sensors", "integration", "mass matrix", "the rest"))
+    _prints_both_paths(completed.stdout, "exudynCPP", CHECKED_PARTS)
+
+
+def test_impact_benchmark_times_the_other_exudyn_module_in_a_new_process(capsys, tmp_path):
+    """``--exudyn-module fast checked``: this process's module here, the other one in a new process, printed and
+    recorded after it (each with what its module times)."""
+    from hbexu.exudyn_module import loaded_exudyn_module
+
+    if loaded_exudyn_module() != "exudynCPPfast":
+        pytest.skip("this process runs on exudynCPP (no AVX2): there is no other module to start")
+    record = tmp_path / "impact.json"
+    assert main(["bench", "impact", "--end-time", "0.02", "--repeats", "1", "--solver", "velocity_verlet",
+                 "--exudyn-module", "fast", "checked", "--json", str(record)]) == 0
+    out = capsys.readouterr().out
+    fast, checked = out.split("  velocity_verlet (default) on exudynCPP: ")
+    assert "velocity_verlet (default) on exudynCPPfast: solve" in fast and "keeps no timers" in fast
+    assert all(part in checked for part in CHECKED_PARTS) and "keeps no timers" not in checked
+    assert out.count("  machine: ") == 1 and out.count("pedestrian-van validation case") == 1
+    written = json.loads(record.read_text())
+    assert written["results"]["velocity_verlet"]["exudyn_module"] == "exudynCPPfast"
+    other = written["results"]["other_exudyn_modules"]["exudynCPP"]["velocity_verlet"]
+    assert other["exudyn_module"] == "exudynCPP" and set(other["median"]["exudyn_timers_s"]) >= {"ODE2RHS"}
 
 
 def test_event_benchmark_prints_the_wall_time_per_simulated_second(capsys):

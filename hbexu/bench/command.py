@@ -8,6 +8,7 @@ import math
 from typing import Any, Callable, NamedTuple
 
 from hbexu.arguments import finite_float, non_negative_int, positive_int
+from hbexu.exudyn_module import EXUDYN_MODULES
 
 
 class Benchmark(NamedTuple):
@@ -58,6 +59,10 @@ def _impact_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--solver", nargs="+", choices=SOLVERS, default=list(IMPACT_SOLVERS),
                         help=f"the solver paths to time ({' '.join(IMPACT_SOLVERS)}; generalized_alpha, the "
                              "implicit solver on rigid joints, takes about 3 s a run)")
+    parser.add_argument("--exudyn-module", nargs="+", choices=list(EXUDYN_MODULES), help="Exudyn's compiled modules "
+                        "to time them on: fast (exudynCPPfast, the default, no timers) and checked (exudynCPP, with "
+                        "the breakdown of Exudyn's time); one other than this process's runs in a new process "
+                        "(the one HBEXU_EXUDYN_MODULE chose)")
     _gaps_argument(parser)
 
 
@@ -79,16 +84,14 @@ def impact_lines(solver: str, default: bool, result: dict[str, Any]) -> list[str
     """What ``bench impact`` prints for one solver path (:func:`hbexu.bench.impact.impact_benchmark`)."""
     from hbexu.bench.impact import SOLVE_PARTS
     from hbexu.contact.pairs import gap_path
-    from hbexu.exudyn_module import EXUDYN_MODULE_VARIABLE, loaded_exudyn_module
-
-    m, best = result["median"], result["best"]
+    m, best, module = result["median"], result["best"], result["exudyn_module"]
     if m["exudyn_timers_s"]:
         parts = ", ".join(f"{label} {m['exudyn_timers_s'][name]:.3f} s" for name, label in SOLVE_PARTS.items())
     else:
-        parts = (f"Exudyn {m['exudyn_s']:.3f} s ({loaded_exudyn_module()} keeps no timers: "
-                 f"{EXUDYN_MODULE_VARIABLE}=checked times its parts on the slower module)")
+        parts = (f"Exudyn {m['exudyn_s']:.3f} s ({module} keeps no timers: HBEXU_EXUDYN_MODULE=checked, or bench "
+                 "impact --exudyn-module checked, times its parts on the slower module)")
     rest = f", the rest {m['other_s']:.3f} s" if m["exudyn_timers_s"] else ""
-    return [f"  {solver} ({'default' if default else f'--solver {solver}'}) on {loaded_exudyn_module()}: solve "
+    return [f"  {solver} ({'default' if default else f'--solver {solver}'}) on {module}: solve "
             f"{m['solve_s']:.3f} s, "
             f"{_count(m['steps_per_second'])} steps/s equivalent, {m['real_time_factor']:.2f} x real time "
             f"({_count(m['steps_taken'])} steps taken with the strike refinement, {_count(m['steps_taken_per_second'])} "
@@ -102,6 +105,7 @@ def impact_lines(solver: str, default: bool, result: dict[str, Any]) -> list[str
 
 def _impact(args: argparse.Namespace) -> int:
     from hbexu.bench.impact import impact_benchmark
+    from hbexu.exudyn_module import loaded_exudyn_module
     from hbexu.scenarios.pedestrian_van import ImpactConfig
 
     _set_gaps(args)
@@ -110,11 +114,42 @@ def _impact(args: argparse.Namespace) -> int:
            f"({config.solver.steps} steps); median of {args.repeats} run{'s' if args.repeats > 1 else ''} after a "
            "warm-up run")
     default = ImpactConfig().solver.solver
-    for solver in dict.fromkeys(args.solver):
-        result = args.results[solver] = impact_benchmark(config.replace(solver={"solver": solver}), args.repeats)
-        for line in impact_lines(solver, solver == default, result):
-            _print(line)
+    own = next(key for key, name in EXUDYN_MODULES.items() if name == loaded_exudyn_module())
+    for module in dict.fromkeys(args.exudyn_module or [own]):
+        if module != own:
+            args.results.setdefault("other_exudyn_modules", {})[EXUDYN_MODULES[module]] = \
+                _impact_in_new_process(module, args)
+            continue
+        for solver in dict.fromkeys(args.solver):
+            result = args.results[solver] = impact_benchmark(config.replace(solver={"solver": solver}), args.repeats)
+            for line in impact_lines(solver, solver == default, result):
+                _print(line)
     return 0
+
+
+def _impact_in_new_process(module: str, args: argparse.Namespace) -> dict[str, Any]:
+    """``bench impact``'s solver paths on Exudyn's ``module`` (fast or checked) in a new process, as that process
+    prints them (without its heading and machine line); its results record."""
+    import json
+    import os
+    import sys
+    import tempfile
+    from pathlib import Path
+
+    from hbexu.bench.child import run_child
+    from hbexu.exudyn_module import EXUDYN_MODULE_VARIABLE
+
+    with tempfile.TemporaryDirectory() as folder:
+        record = Path(folder) / "impact.json"
+        command = [sys.executable, "-m", "hbexu", "bench", "impact", "--end-time", repr(args.end_time), "--time-step",
+                   repr(args.time_step), "--repeats", str(args.repeats), "--solver", *dict.fromkeys(args.solver),
+                   "--json", str(record)] + (["--gaps", args.gaps] if args.gaps else [])
+        out = run_child(command, f"the impact benchmark's process on Exudyn's {EXUDYN_MODULES[module]}",
+                        {**os.environ, EXUDYN_MODULE_VARIABLE: module})
+        for line in out.splitlines()[1:]:
+            if not line.startswith(("  machine: ", "wrote ")):
+                _print(line)
+        return json.loads(record.read_text())["results"]
 
 
 def _event_arguments(parser: argparse.ArgumentParser) -> None:

@@ -16,7 +16,7 @@ from typing import Any
 
 from hbexu.config import check_count
 from hbexu.errors import SolverFailure
-from hbexu.exudyn_module import exudyn_keeps_timers
+from hbexu.exudyn_module import exudyn_keeps_timers, loaded_exudyn_module
 
 #: Exudyn's solver timers in the breakdown, with what they time in this case
 SOLVE_PARTS = {"ODE2RHS": "forces (joints, switched-on pairs)", "postNewton": "contact states",
@@ -74,8 +74,8 @@ def impact_benchmark(config: Any = None, repeats: int = 3) -> dict[str, Any]:
     Returns
     -------
     dict
-        ``runs`` (each :func:`impact_run`'s figures), ``median`` (the median of every figure over the runs)
-        and ``best`` (the run with the shortest solve).
+        ``runs`` (each :func:`impact_run`'s figures), ``median`` (the median of every figure over the runs),
+        ``best`` (the run with the shortest solve) and ``exudyn_module`` (the compiled module that ran them).
     """
     from hbexu.scenarios.pedestrian_van import ImpactConfig
 
@@ -83,7 +83,8 @@ def impact_benchmark(config: Any = None, repeats: int = 3) -> dict[str, Any]:
     config = config or ImpactConfig()
     impact_run(config)
     runs = [impact_run(config) for _ in range(repeats)]
-    return {"runs": runs, "median": _median(runs), "best": min(runs, key=lambda run: run["solve_s"])}
+    return {"runs": runs, "median": _median(runs), "best": min(runs, key=lambda run: run["solve_s"]),
+            "exudyn_module": loaded_exudyn_module()}
 
 
 def _median(runs: list[dict[str, Any]]) -> dict[str, Any]:

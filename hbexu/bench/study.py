@@ -16,14 +16,13 @@ import tempfile
 import time
 from typing import Any, Sequence
 
+from hbexu.bench.child import run_child
 from hbexu.errors import HbexuInputError
 from hbexu.study.definition import Study, study_from_mapping
 
 #: the clusters a study can be timed on: a local cluster (``LocalCluster``, started by the study's process), or a
 #: scheduler and workers each started as a process of its own with ``dask scheduler`` / ``dask worker``
 CLUSTERS = ("local", "command-line")
-#: how long an interrupted count's process may take to stop its cluster, s
-CHILD_STOP_TIMEOUT_S = 60.0
 #: what a row of :func:`sweep_benchmark` gives as the median over its rounds
 MEDIAN_KEYS = ("startup_s", "wall_time_s", "cases_per_minute", "mean_case_wall_time_s", "outputs_wall_time_s")
 
@@ -89,25 +88,10 @@ def study_throughput(workers: int, cases: int = 8, end_time_s: float = 0.3, clus
 
 
 def _in_new_process(workers: int, cases: int, end_time_s: float, cluster: str) -> dict[str, Any]:
-    """:func:`study_throughput` in a new Python process. Interrupted, this process interrupts it in turn and waits
-    for it (``subprocess.run`` would kill it at once, leaving the cluster processes it started running)."""
-    import signal
-
+    """:func:`study_throughput` in a new Python process (:func:`hbexu.bench.child.run_child`: interrupted, it is
+    interrupted in turn and stops the clusters it started)."""
     command = [sys.executable, "-m", "hbexu.bench.study", str(workers), str(cases), repr(end_time_s), cluster]
-    with subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True) as child:
-        try:
-            out, err = child.communicate()
-        except BaseException:
-            child.send_signal(signal.SIGINT)  # its clusters stop as its study stops
-            try:
-                child.wait(timeout=CHILD_STOP_TIMEOUT_S)
-            except subprocess.TimeoutExpired:
-                child.kill()
-            raise
-    if child.returncode != 0:
-        last = (err.strip().splitlines() or ["no message"])[-1]
-        raise RuntimeError(f"the study benchmark's process for {workers} worker(s) failed (exit code "
-                           f"{child.returncode}): {last}")
+    out = run_child(command, f"the study benchmark's process for {workers} worker(s)")
     return json.loads(out.strip().splitlines()[-1])
 
 
