@@ -65,7 +65,7 @@ def import_exudyn() -> None:
     with contextlib.redirect_stdout(said):
         import exudyn  # noqa: F401
     loaded = loaded_exudyn_module()
-    asked = os.environ.get(EXUDYN_MODULE_VARIABLE, "").strip().lower() == choice
+    asked = bool(os.environ.get(EXUDYN_MODULE_VARIABLE, "").strip())  # not the default: the variable chose
     if loaded != EXUDYN_MODULES[choice] and asked:
         warnings.warn(f"Exudyn's {EXUDYN_MODULES[choice]} was asked for ({EXUDYN_MODULE_VARIABLE}={choice}) but "
                       f"{loaded} was loaded: the same results, slower. Exudyn said: {said.getvalue().strip()}",

@@ -146,7 +146,7 @@ def test_study_size_and_workers_are_bounded_before_anything_starts():
                                               f"--max-workers {limit + 1}$"):
         check_workers(limit + 1, None)
     with pytest.raises(HbexuInputError, match=f"; raise it with max_workers={limit + 1}$"):
-        check_workers(limit + 1, None, raise_with="max_workers=")
+        check_workers(limit + 1, None, raise_with="max_workers={}")
     with pytest.raises(HbexuInputError, match=r"local worker processes \([^)]*\)$"):  # nothing to raise it with
         check_workers(limit + 1, None, raise_with=None)
     assert check_workers(limit + 1, None, max_workers=limit + 1) == limit + 1

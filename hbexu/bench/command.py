@@ -84,13 +84,15 @@ def impact_lines(solver: str, default: bool, result: dict[str, Any]) -> list[str
     """What ``bench impact`` prints for one solver path (:func:`hbexu.bench.impact.impact_benchmark`)."""
     from hbexu.bench.impact import SOLVE_PARTS
     from hbexu.contact.pairs import gap_path
+
     m, best, module = result["median"], result["best"], result["exudyn_module"]
     if m["exudyn_timers_s"]:
         parts = ", ".join(f"{label} {m['exudyn_timers_s'][name]:.3f} s" for name, label in SOLVE_PARTS.items())
+        rest = f", the rest {m['other_s']:.3f} s"
     else:
         parts = (f"Exudyn {m['exudyn_s']:.3f} s ({module} keeps no timers: HBEXU_EXUDYN_MODULE=checked, or bench "
                  "impact --exudyn-module checked, times its parts on the slower module)")
-    rest = f", the rest {m['other_s']:.3f} s" if m["exudyn_timers_s"] else ""
+        rest = ""
     return [f"  {solver} ({'default' if default else f'--solver {solver}'}) on {module}: solve "
             f"{m['solve_s']:.3f} s, "
             f"{_count(m['steps_per_second'])} steps/s equivalent, {m['real_time_factor']:.2f} x real time "

@@ -94,10 +94,11 @@ def check_scheduler_reachable(scheduler: str, timeout_s: float = CONNECT_TIMEOUT
 
 
 def check_workers(workers: int | None, scheduler: str | None, max_workers: int | None = None,
-                  raise_with: str | None = "--max-workers") -> int | None:
+                  raise_with: str | None = "--max-workers {}") -> int | None:
     """Validate a worker count: an integer >= 1 and, for a local cluster, at most ``max_workers`` (default
-    :func:`max_local_workers`). ``raise_with`` names how the caller raises the limit in the message (the
-    command line's ``--max-workers``, the API's ``max_workers=``), None where it cannot be raised."""
+    :func:`max_local_workers`). ``raise_with`` says in the message how the caller raises the limit, ``{}`` standing
+    for the count (the command line's ``--max-workers {}``, the API's ``max_workers={}``), None where it cannot
+    be raised."""
     if workers is not None:
         check_count(workers, "workers")
     if workers is not None and scheduler is None:
@@ -105,7 +106,7 @@ def check_workers(workers: int | None, scheduler: str | None, max_workers: int |
         if workers > limit:
             memory = available_memory_bytes()
             held = f", {memory / 2**30:.1f} GB available at {WORKER_MEMORY_BYTES / 2**30:.1f} GB each" if memory else ""
-            how = f"; raise it with {raise_with}{'' if raise_with.endswith('=') else ' '}{workers}" if raise_with else ""
+            how = f"; raise it with {raise_with.format(workers)}" if raise_with else ""
             raise HbexuInputError(f"--workers {workers} is more than the limit of {limit} local worker processes "
                                   f"({default_workers()} cores{held}){how}")
     return workers
@@ -148,7 +149,7 @@ def dask_executor(scheduler: str | None = None, workers: int | None = None,
     concurrent.futures.Executor
         ``distributed.Client.get_executor(pure=False)``; every worker has imported the simulation stack.
     """
-    check_workers(workers, scheduler, max_workers, raise_with="max_workers=")
+    check_workers(workers, scheduler, max_workers, raise_with="max_workers={}")
     if scheduler is not None:
         check_scheduler_reachable(scheduler)
     try:
