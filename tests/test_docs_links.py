@@ -4,6 +4,7 @@ anchors), every relative file link an existing file (with its anchor a heading t
 from __future__ import annotations
 
 import re
+from functools import lru_cache
 from pathlib import Path
 
 import pytest
@@ -13,7 +14,8 @@ DOCUMENTS = [ROOT / "README.md", *sorted((ROOT / "docs").glob("*.md"))]
 LINK = re.compile(r"\]\(([^)\s]+)\)")
 
 
-def anchors(path: Path) -> set[str]:
+@lru_cache(maxsize=None)  # a file's headings, read once however many links lead into it
+def anchors(path: Path) -> frozenset[str]:
     """GitHub's anchors of a Markdown file's headings (outside code blocks): lower case, punctuation dropped,
     spaces as hyphens, a repeated heading numbered."""
     found: set[str] = set()
@@ -28,7 +30,7 @@ def anchors(path: Path) -> set[str]:
                 count += 1
                 anchor = f"{slug}-{count}"
             found.add(anchor)
-    return found
+    return frozenset(found)
 
 
 def test_the_anchor_rule_is_githubs():
